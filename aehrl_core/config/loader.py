@@ -1,0 +1,224 @@
+"""Reading YAML/JSON documents and validating them with errors that point into the file.
+
+``yaml.compose`` keeps every node's start mark, so a pydantic error ``loc`` such as
+``("humans", 0, "skill")`` maps back to ``file.yaml:7:12 humans[0].skill``. JSON files are
+parsed with :mod:`json` (so numbers mean what JSON says) and composed with PyYAML only for
+positions. Nothing here executes data: ``yaml.safe_load`` semantics throughout.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import typing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from aehrl_core.errors import ConfigError, LocatedValueError
+
+M = TypeVar("M", bound=BaseModel)
+Loc = tuple[str | int, ...]
+
+
+@dataclass(frozen=True)
+class Document:
+    """Parsed data plus what is needed to point at a key in its source."""
+
+    data: Any
+    source: str
+    node: yaml.Node | None = None
+
+    def error(self, loc: Loc, message: str, cls: type[ConfigError] = ConfigError) -> ConfigError:
+        """A ``cls`` error positioned at ``loc`` (the nearest existing node when it is absent)."""
+        line, column = position(self.node, loc)
+        return cls(message, source=self.source, line=line, column=column, key=format_loc(loc) or None)
+
+
+def format_loc(loc: Loc) -> str:
+    """``("options", 2, "fields")`` -> ``options[2].fields``."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def position(node: yaml.Node | None, loc: Loc) -> tuple[int | None, int | None]:
+    """1-based (line, column) of the node at ``loc``; of the deepest existing ancestor otherwise.
+
+    For a mapping key that is present the key's own position is given (where a user looks).
+    """
+    if node is None:
+        return None, None
+    mark = node.start_mark
+    for part in loc:
+        if isinstance(node, yaml.MappingNode):
+            hit = next(((k, v) for k, v in node.value if k.value == str(part)), None)
+            if hit is None:
+                break
+            mark, node = hit[0].start_mark, hit[1]
+        elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
+            node = node.value[part]
+            mark = node.start_mark
+        else:
+            break
+    return mark.line + 1, mark.column + 1
+
+
+class _SafeLoaderNoDates(yaml.SafeLoader):
+    """SafeLoader that keeps timestamps as strings (ids like 2024-01-01 stay text)."""
+
+
+_SafeLoaderNoDates.add_constructor(
+    "tag:yaml.org,2002:timestamp", _SafeLoaderNoDates.construct_yaml_str)
+
+
+def _check_duplicate_keys(node: yaml.Node, source: str, path: Loc = ()) -> None:
+    if isinstance(node, yaml.MappingNode):
+        seen: dict[str, yaml.Node] = {}
+        for key, value in node.value:
+            name = key.value
+            if name in seen:
+                first = seen[name].start_mark.line + 1
+                raise ConfigError(f"duplicate key (first at line {first})", source=source,
+                                  line=key.start_mark.line + 1, column=key.start_mark.column + 1,
+                                  key=format_loc(path + (name,)))
+            seen[name] = key
+            _check_duplicate_keys(value, source, path + (name,))
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _check_duplicate_keys(item, source, path + (i,))
+
+
+def parse_text(text: str, source: str, *, json_syntax: bool = False) -> Document:
+    """Parse YAML (or JSON) text into a :class:`Document`; syntax errors become ConfigError."""
+    if json_syntax:
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ConfigError(f"invalid JSON: {exc.msg}", source=source, line=exc.lineno,
+                              column=exc.colno) from None
+        try:  # positions only; a JSON oddity PyYAML cannot read just loses them
+            node = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.YAMLError:
+            node = None
+        return Document(data, source, node)
+    try:
+        node = yaml.compose(text, Loader=_SafeLoaderNoDates)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError(f"invalid YAML: {problem}", source=source,
+                          line=mark.line + 1 if mark else None,
+                          column=mark.column + 1 if mark else None) from None
+    if node is None:
+        return Document(None, source, None)
+    _check_duplicate_keys(node, source)
+    loader = _SafeLoaderNoDates("")
+    try:
+        data = loader.construct_document(node)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"invalid YAML: {exc}", source=source) from None
+    finally:
+        loader.dispose()
+    return Document(data, source, node)
+
+
+def read_document(path: str | Path) -> Document:
+    """Read a YAML or JSON file (chosen by suffix) into a :class:`Document`."""
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError("no such file", source=source) from None
+    except IsADirectoryError:
+        raise ConfigError("is a directory, expected a file", source=source) from None
+    except UnicodeDecodeError:
+        raise ConfigError("not a UTF-8 text file", source=source) from None
+    return parse_text(text, source, json_syntax=path.suffix.lower() == ".json")
+
+
+def _model_at(model: type[BaseModel], loc: Loc) -> type[BaseModel] | None:
+    """The pydantic model class that owns the key at ``loc`` (for key suggestions)."""
+    current: Any = model
+    for part in loc:
+        current = _unwrap_model(current)
+        if current is None:
+            return None
+        if isinstance(part, int):
+            continue  # list items: the item model is found by _unwrap_model
+        field = current.model_fields.get(part)
+        if field is None:
+            return None
+        current = field.annotation
+    return _unwrap_model(current)
+
+
+def _unwrap_model(tp: Any) -> type[BaseModel] | None:
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return tp
+    for arg in typing.get_args(tp):
+        found = _unwrap_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str]:
+    loc: Loc = tuple(p for p in err["loc"] if isinstance(p, int) or not str(p).startswith(("function-", "tagged-union")))
+    kind = err["type"]
+    ctx = err.get("ctx") or {}
+    inner = ctx.get("error")
+    if isinstance(inner, LocatedValueError):
+        return loc + inner.loc, str(inner)
+    if kind == "extra_forbidden":
+        owner = _model_at(model, loc[:-1])
+        known = sorted(owner.model_fields) if owner else []
+        near = difflib.get_close_matches(str(loc[-1]), known, n=1)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        return loc, f"unknown key{hint} (expected one of: {', '.join(known)})" if known else "unknown key"
+    if kind == "missing":
+        return loc, "required key is missing"
+    msg = err["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    value = err.get("input")
+    if not isinstance(value, (dict, list)):
+        shown = repr(value)
+        if len(shown) > 60:
+            shown = shown[:57] + "..."
+        msg = f"{msg} (got {shown})"
+    return loc, msg
+
+
+def validate(model: type[M], doc: Document, *, context: dict[str, Any] | None = None) -> M:
+    """Validate ``doc.data`` as ``model``; the first error becomes a positioned ConfigError."""
+    if doc.data is None:
+        raise ConfigError("empty document", source=doc.source)
+    try:
+        return model.model_validate(doc.data, context=context)
+    except ValidationError as exc:
+        errors = exc.errors()
+        loc, msg = _describe(errors[0], model)
+        if len(errors) > 1:
+            msg += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"
+        raise doc.error(loc, msg) from None
+
+
+def load(path: str | Path, model: type[M], *, context: dict[str, Any] | None = None) -> M:
+    """Read and validate one file as ``model``."""
+    return validate(model, read_document(path), context=context)
+
+
+def document_from(obj: Any, source: str) -> Document:
+    """Wrap in-memory data (a dict or an already-validated model) as a Document."""
+    if isinstance(obj, BaseModel):
+        obj = obj.model_dump(mode="python")
+    return Document(obj, source, None)

@@ -1,0 +1,49 @@
+"""``{type: NAME, ...params}`` specs: a registry key plus that part's own validated parameters.
+
+A part registered in a registry may carry a pydantic ``Config`` class; the spec's other keys
+are validated against it, and errors point at ``<where>.<param>`` in the source file.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from aehrl_core.errors import LocatedValueError, RegistryError
+from aehrl_core.plugins import Registry
+
+
+class PartSpec(BaseModel):
+    """A plugin part chosen by ``type`` with free parameters checked later by the part itself."""
+
+    model_config = ConfigDict(extra="allow", frozen=True, strict=True)
+    type: str
+
+    @property
+    def params(self) -> dict[str, Any]:
+        return dict(self.model_extra or {})
+
+
+def resolve(spec: PartSpec, registry: Registry[Any], where: tuple[str | int, ...]) -> tuple[Any, BaseModel | None]:
+    """``(part, validated params)``; raises :class:`LocatedValueError` at ``where`` on a bad type or param."""
+    try:
+        part = registry.get(spec.type)
+    except RegistryError as exc:
+        raise LocatedValueError(where + ("type",), str(exc)) from None
+    config_cls = getattr(part, "Config", None)
+    if config_cls is None:
+        if spec.params:
+            raise LocatedValueError(where + (next(iter(spec.params)),), f"'{spec.type}' takes no parameters")
+        return part, None
+    try:
+        return part, config_cls.model_validate(spec.params)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = tuple(err["loc"])
+        if err["type"] == "extra_forbidden":
+            msg = f"unknown parameter of '{spec.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
+        else:
+            msg = err["msg"].removeprefix("Value error, ") + (
+                f" (got {err['input']!r})" if not isinstance(err.get("input"), (dict, list)) else "")
+        raise LocatedValueError(where + loc, msg) from None

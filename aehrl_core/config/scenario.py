@@ -1,0 +1,40 @@
+"""Scenario files: ``type:`` picks the scenario plugin, whose config model validates the rest."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.domain.base import StrictModel
+from aehrl_core.errors import ConfigError, RegistryError
+from aehrl_core.plugins import Plugins
+
+
+class ScenarioConfig(StrictModel):
+    """Keys every scenario file has; a scenario plugin's ``Config`` subclasses this."""
+
+    type: str
+    name: str
+    description: str = ""
+
+
+def scenario_type_of(doc: Document, plugins: Plugins) -> Any:
+    """The registered scenario class named by the document's ``type`` key."""
+    if not isinstance(doc.data, dict):
+        raise doc.error((), "a scenario file must be a mapping")
+    if "type" not in doc.data:
+        raise doc.error(("type",), f"required key is missing (one of: {', '.join(plugins.scenarios.names())})")
+    try:
+        return plugins.scenarios.get(str(doc.data["type"]))
+    except RegistryError as exc:
+        raise doc.error(("type",), str(exc)) from None
+
+
+def load_scenario_config(doc_or_path: Document | str | Path, plugins: Plugins) -> ScenarioConfig:
+    doc = doc_or_path if isinstance(doc_or_path, Document) else read_document(doc_or_path)
+    cls = scenario_type_of(doc, plugins)
+    config = validate(cls.Config, doc, context={"plugins": plugins})
+    if not isinstance(config, ScenarioConfig):
+        raise ConfigError(f"scenario plugin '{config.type}': Config must subclass ScenarioConfig", source=doc.source)
+    return config

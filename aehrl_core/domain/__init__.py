@@ -1,0 +1,1 @@
+"""Scenario-neutral data: contexts, plans, decision fields, robot tables, results, seeds."""

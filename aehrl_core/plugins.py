@@ -1,0 +1,200 @@
+"""Building the plugin manager and the typed facade over its registries.
+
+There is no plugin manager at module level: :func:`build_plugin_manager` makes one in a fixed
+order (specs, block list, entry points, built-ins, ``check_pending``) and :class:`Plugins`
+wraps it. Callers use the facade (``plugins.scenarios.get("surveillance")``), never ``pm.hook``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+import pluggy
+
+from aehrl_core import hookspecs
+from aehrl_core.errors import RegistryError
+
+PROJECT = "aehrl"
+DISABLE_ENV = "AEHRL_DISABLED_PLUGINS"
+T = TypeVar("T")
+
+#: Built-in plugin modules, registered after the installed plugins (so they prove the contract).
+BUILTIN_MODULES = (
+    "aehrl_core.builtin.baselines",
+    "aehrl_core.builtin.models",
+    "aehrl_core.builtin.trainers",
+)
+
+#: registry kind -> hook that fills it
+KINDS = {
+    "scenarios": "aehrl_register_scenarios",
+    "robot_types": "aehrl_register_robot_types",
+    "human_models": "aehrl_register_human_models",
+    "route_planners": "aehrl_register_route_planners",
+    "encoders": "aehrl_register_encoders",
+    "policies": "aehrl_register_policies",
+    "trainers": "aehrl_register_trainers",
+    "baselines": "aehrl_register_baselines",
+    "envs": "aehrl_register_envs",
+}
+
+
+def nearest(name: str, known: list[str]) -> str:
+    """``"; did you mean 'x'?"`` for the closest known name, or an empty string."""
+    hit = difflib.get_close_matches(name, known, n=1, cutoff=0.5)
+    return f"; did you mean '{hit[0]}'?" if hit else ""
+
+
+class Registry(Generic[T]):
+    """Named parts of one kind, each remembered with the plugin that added it."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self._items: dict[str, T] = {}
+        self._owners: dict[str, str] = {}
+
+    def add(self, name: str, item: T, *, plugin: str = "<direct>") -> None:
+        """Register ``item`` under ``name``; a second plugin using the same name is an error."""
+        if not isinstance(name, str) or not name:
+            raise RegistryError(f"{plugin}: {self.kind} key must be a non-empty string, got {name!r}")
+        if name in self._items:
+            raise RegistryError(
+                f"{self.kind} '{name}' is registered twice: by plugin '{self._owners[name]}' and by plugin '{plugin}'")
+        self._items[name] = item
+        self._owners[name] = plugin
+
+    def get(self, name: str) -> T:
+        """The part called ``name``; an unknown name lists the known ones and the nearest."""
+        try:
+            return self._items[name]
+        except KeyError:
+            known = sorted(self._items)
+            raise RegistryError(
+                f"unknown {self.kind[:-1].replace('_', ' ')} '{name}'{nearest(name, known)} "
+                f"(known: {', '.join(known) or 'none'})") from None
+
+    def problem(self, name: str) -> str | None:
+        """The error message :meth:`get` would raise for ``name``, or None when it is known."""
+        try:
+            self.get(name)
+        except RegistryError as exc:
+            return str(exc)
+        return None
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._items
+
+    def names(self) -> list[str]:
+        return list(self._items)
+
+    def owner(self, name: str) -> str:
+        return self._owners[name]
+
+    def items(self) -> Iterator[tuple[str, T]]:
+        return iter(self._items.items())
+
+
+@dataclass
+class _Bound:
+    """The registry as one plugin sees it: ``add`` records that plugin as the owner."""
+
+    registry: Registry[Any]
+    plugin: str
+
+    def add(self, name: str, item: Any) -> None:
+        self.registry.add(name, item, plugin=self.plugin)
+
+
+def build_plugin_manager(*, load_entry_points: bool = True, extra: tuple[object, ...] = ()) -> pluggy.PluginManager:
+    """A new plugin manager: specs, block list, ``aehrl`` entry points, built-ins, check."""
+    pm = pluggy.PluginManager(PROJECT)
+    pm.add_hookspecs(hookspecs)
+    for name in filter(None, (n.strip() for n in os.environ.get(DISABLE_ENV, "").split(","))):
+        pm.set_blocked(name)
+    if load_entry_points:
+        pm.load_setuptools_entrypoints(PROJECT)
+    import importlib
+
+    for module_name in BUILTIN_MODULES:
+        if not pm.is_blocked(module_name):
+            pm.register(importlib.import_module(module_name), name=module_name)
+    for plugin in extra:
+        pm.register(plugin)
+    pm.check_pending()
+    return pm
+
+
+class Plugins:
+    """Typed facade over a plugin manager: one lazily filled :class:`Registry` per kind."""
+
+    def __init__(self, pm: pluggy.PluginManager) -> None:
+        self.pm = pm
+        self._registries: dict[str, Registry[Any]] = {}
+
+    def registry(self, kind: str) -> Registry[Any]:
+        """The filled registry of ``kind`` (one of :data:`KINDS`)."""
+        if kind not in self._registries:
+            registry: Registry[Any] = Registry(kind)
+            caller = getattr(self.pm.hook, KINDS[kind])
+            for impl in caller.get_hookimpls():  # registration order
+                impl.function(registry=_Bound(registry, impl.plugin_name))
+            self._registries[kind] = registry
+        return self._registries[kind]
+
+    scenarios = property(lambda self: self.registry("scenarios"))
+    robot_types = property(lambda self: self.registry("robot_types"))
+    human_models = property(lambda self: self.registry("human_models"))
+    route_planners = property(lambda self: self.registry("route_planners"))
+    encoders = property(lambda self: self.registry("encoders"))
+    policies = property(lambda self: self.registry("policies"))
+    trainers = property(lambda self: self.registry("trainers"))
+    baselines = property(lambda self: self.registry("baselines"))
+    envs = property(lambda self: self.registry("envs"))
+
+    def register_envs(self) -> list[str]:
+        """Register every plugin's gymnasium environments; returns their ids."""
+        import gymnasium
+
+        ids = []
+        for env_id, entry_point in self.envs.items():
+            if env_id not in gymnasium.registry:
+                gymnasium.register(env_id, entry_point=entry_point)
+            ids.append(env_id)
+        return ids
+
+    def distributions(self) -> list[tuple[str, str, str]]:
+        """``(plugin name, distribution, version)`` for every registered plugin."""
+        dists = {id(plugin): dist for plugin, dist in self.pm.list_plugin_distinfo()}
+        rows = []
+        for name, plugin in self.pm.list_name_plugin():
+            if plugin is None:
+                continue
+            dist = dists.get(id(plugin))
+            if dist is not None:
+                rows.append((name, dist.project_name, dist.version))
+            else:
+                from aehrl_core import __version__
+
+                rows.append((name, "aehrl (built-in)", __version__))
+        return rows
+
+    def parts_of(self, plugin_name: str) -> dict[str, list[str]]:
+        """What ``plugin_name`` registered, per kind."""
+        out: dict[str, list[str]] = {}
+        for kind in KINDS:
+            reg = self.registry(kind)
+            names = [n for n in reg.names() if reg.owner(n) == plugin_name]
+            if names:
+                out[kind] = names
+        return out
+
+
+@functools.lru_cache(maxsize=1)
+def default_plugins() -> Plugins:
+    """The facade over the installed plugins, built once per process on first use."""
+    return Plugins(build_plugin_manager())

@@ -1,0 +1,3 @@
+"""aehrl-surveillance: the environmental-surveillance scenario of the AeHRL paper."""
+
+__version__ = "0.1.0"

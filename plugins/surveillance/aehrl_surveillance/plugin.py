@@ -1,0 +1,40 @@
+"""The surveillance plugin: registers its parts through the aehrl hooks, and nothing else."""
+
+from __future__ import annotations
+
+from aehrl_core import hookimpl
+
+
+@hookimpl
+def aehrl_register_scenarios(registry) -> None:
+    from aehrl_surveillance.scenario import SurveillanceScenario
+
+    registry.add("surveillance", SurveillanceScenario)
+
+
+@hookimpl
+def aehrl_register_robot_types(registry) -> None:
+    from aehrl_surveillance.robots import UAV, UGV
+
+    registry.add("uav", UAV)
+    registry.add("ugv", UGV)
+
+
+@hookimpl
+def aehrl_register_human_models(registry) -> None:
+    from aehrl_surveillance.human import PaperHumanModel
+
+    registry.add("paper", PaperHumanModel)
+
+
+@hookimpl
+def aehrl_register_route_planners(registry) -> None:
+    from aehrl_surveillance.routes import nearest_neighbour
+
+    registry.add("nearest_neighbour", nearest_neighbour)
+
+
+@hookimpl
+def aehrl_register_envs(registry) -> None:
+    registry.add("aehrl/Surveillance-v0", "aehrl_surveillance.env:SurveillanceEnv")
+    registry.add("aehrl/SurveillanceHierarchical-v0", "aehrl_surveillance.env:HierarchicalSurveillanceEnv")

@@ -1,0 +1,206 @@
+"""The surveillance scenario: its config, decision fields, contexts and simulation.
+
+It ties the parts the plugins registered together -- robot types, the human model, the route
+planner -- and is what the engine gets from ``plugins.scenarios.get("surveillance")``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, ValidationInfo, field_validator, model_validator
+
+from aehrl_core.config.parts import PartSpec, resolve
+from aehrl_core.config.scenario import ScenarioConfig
+from aehrl_core.domain.base import Pair, StrictModel
+from aehrl_core.domain.context import Context
+from aehrl_core.domain.fields import DecisionField
+from aehrl_core.domain.plan import IndexedPlan, Plan, check_plan, plan_from_indices
+from aehrl_core.domain.result import BusyInterval, SimulationResult, TaskRecord
+from aehrl_core.domain.streams import context_rng
+from aehrl_core.errors import LocatedValueError
+from aehrl_core.plugins import Plugins
+from aehrl_surveillance.generator import generate_context
+from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
+                                          expected_score, kinematic_legs, run_events)
+
+FIELDS = (
+    DecisionField("robot", "robots"),
+    DecisionField("nav", "humans", "auto"),
+    DecisionField("capture", "humans", "auto"),
+    DecisionField("detect", "humans", "onboard"),
+)
+Fidelity = Literal["kinematic", "physics"]
+
+
+class PhysicsConfig(StrictModel):
+    """Parameters of the pymunk world of the physics fidelity (SPEC section 5)."""
+
+    dt: float = Field(0.05, gt=0, le=1.0)  #: physics step, seconds
+    arrive_tolerance: float = Field(0.5, gt=0)  #: metres from the target that count as arrived
+    hover_altitude: float = Field(30.0, gt=0)  #: UAV cruise altitude, metres
+    climb_rate: float = Field(3.0, gt=0)  #: UAV vertical speed limit, m/s
+    turn_rate: float = Field(1.0, gt=0)  #: UGV yaw-rate limit, rad/s
+
+
+class SurveillanceConfig(ScenarioConfig):
+    """A surveillance setting (SPEC section 2): team sizes, area, and the models used."""
+
+    type: Literal["surveillance"] = "surveillance"
+    name: str = "surveillance"
+    humans: int = Field(5, ge=1, le=1000)
+    robots: int = Field(7, ge=1, le=1000)
+    tasks: int = Field(50, ge=1, le=10000)
+    area: Pair = (2000.0, 2000.0)
+    robot_types: list[str] = Field(default_factory=lambda: ["uav", "ugv"], min_length=1)
+    human_model: PartSpec = PartSpec(type="paper")
+    route_planner: str = "nearest_neighbour"
+    fidelity: Fidelity = "kinematic"
+    deadline_s: float | None = Field(None, gt=0)  #: classifications ending later score 0
+    physics: PhysicsConfig = PhysicsConfig()
+
+    @field_validator("area")
+    @classmethod
+    def _positive_area(cls, value: tuple[float, float]) -> tuple[float, float]:
+        if min(value) <= 0:
+            raise ValueError("must be two positive lengths")
+        return value
+
+    @model_validator(mode="after")
+    def _known_parts(self, info: ValidationInfo) -> SurveillanceConfig:
+        plugins: Plugins | None = (info.context or {}).get("plugins")
+        if plugins is None:
+            return self
+        for n, name in enumerate(self.robot_types):
+            if problem := plugins.robot_types.problem(name):
+                raise LocatedValueError(("robot_types", n), problem)
+        resolve(self.human_model, plugins.human_models, ("human_model",))
+        if problem := plugins.route_planners.problem(self.route_planner):
+            raise LocatedValueError(("route_planner",), problem)
+        return self
+
+
+class SurveillanceScenario:
+    """A configured surveillance scenario, bound to the installed plugins."""
+
+    Config = SurveillanceConfig
+    decision_fields: tuple[DecisionField, ...] = FIELDS
+
+    def __init__(self, config: SurveillanceConfig, plugins: Plugins) -> None:
+        self.config = config
+        self.plugins = plugins
+        model_cls, model_config = resolve(config.human_model, plugins.human_models, ("human_model",))
+        self.human_model = model_cls.from_config(model_config)
+        self.route_planner = plugins.route_planners.get(config.route_planner)
+        self.robot_types = {name: plugins.robot_types.get(name) for name in plugins.robot_types.names()}
+
+    @classmethod
+    def from_config(cls, config: SurveillanceConfig, plugins: Plugins) -> SurveillanceScenario:
+        return cls(config, plugins)
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+    # -- contexts -------------------------------------------------------------------------
+    def generate(self, rng: np.random.Generator) -> Context:
+        c = self.config
+        return generate_context(rng, humans=c.humans, robots=c.robots, tasks=c.tasks, area=c.area,
+                                robot_types=c.robot_types)
+
+    def context(self, split: str, seed: int, index: int) -> Context:
+        """Context ``index`` of the ``split`` stream under ``seed`` (SPEC section 2)."""
+        return self.generate(context_rng(split, seed, index))
+
+    def contexts(self, split: str, seed: int, count: int, start: int = 0) -> Iterator[Context]:
+        for index in range(start, start + count):
+            yield self.context(split, seed, index)
+
+    # -- plans ----------------------------------------------------------------------------
+    def check(self, plan: Plan, context: Context, doc=None) -> IndexedPlan:
+        return check_plan(plan, context, self.decision_fields, doc)
+
+    def plan_from_indices(self, context: Context, choice: dict[str, Sequence[int]],
+                          routes: Sequence[Sequence[int] | None] | None = None) -> Plan:
+        return plan_from_indices(context, self.decision_fields, choice, routes)
+
+    # -- simulation -----------------------------------------------------------------------
+    def compile(self, context: Context) -> CompiledContext:
+        return compile_context(context, self.robot_types, self.human_model.for_humans(context.humans))
+
+    def routes_for(self, compiled: CompiledContext, robot: Sequence[int],
+                   given: Sequence[Sequence[int] | None] | None = None) -> list[list[int]]:
+        """Visiting order per robot: the given route, else the configured route planner's."""
+        per_robot: list[list[int]] = [[] for _ in compiled.speeds]
+        for t, r in enumerate(robot):
+            per_robot[r].append(t)
+        return [list(given[r]) if given is not None and given[r] is not None
+                else self.route_planner(compiled.dist, tasks, compiled.base)
+                for r, tasks in enumerate(per_robot)]
+
+    def legs(self, compiled: CompiledContext, routes: Sequence[Sequence[int]], nav: Sequence[int],
+             fidelity: Fidelity) -> list[list[float]]:
+        if fidelity == "kinematic":
+            return kinematic_legs(compiled, routes, nav)
+        from aehrl_surveillance.physics import physics_legs
+
+        return physics_legs(compiled, routes, nav, self.config.physics)
+
+    def run(self, compiled: CompiledContext, choice: dict[str, Sequence[int]],
+            routes: Sequence[Sequence[int] | None] | None = None, *, fidelity: Fidelity | None = None,
+            record: bool = False) -> tuple[Outcome, list[list[int]]]:
+        """Simulate index arrays (the :class:`IndexedPlan` convention); the fast path training uses."""
+        robot = choice["robot"]
+        nav = [int(v) - 1 for v in choice["nav"]]
+        capture = [int(v) - 1 for v in choice["capture"]]
+        detect = [int(v) - 1 for v in choice["detect"]]
+        order = self.routes_for(compiled, [int(r) for r in robot], routes)
+        legs = self.legs(compiled, order, nav, fidelity or self.config.fidelity)
+        record = record or self.config.deadline_s is not None
+        return run_events(compiled, order, legs, nav, capture, detect, record=record), order
+
+    def expected(self, compiled: CompiledContext, choice: dict[str, Sequence[int]],
+                 routes: Sequence[Sequence[int] | None] | None = None, *,
+                 fidelity: Fidelity | None = None) -> tuple[float, float]:
+        """``(expected score, makespan)`` of one plan given as index arrays."""
+        out, _ = self.run(compiled, choice, routes, fidelity=fidelity)
+        return expected_score(compiled, out.p, out.end, self.config.deadline_s), out.makespan
+
+    def simulate(self, context: Context, plan: Plan | IndexedPlan, *, fidelity: Fidelity | None = None,
+                 seed: int | None = None, compiled: CompiledContext | None = None) -> SimulationResult:
+        """The full result of one plan (SPEC section 4): scores, makespan and every record."""
+        indexed = plan if isinstance(plan, IndexedPlan) else self.check(plan, context)
+        compiled = compiled or self.compile(context)
+        fidelity = fidelity or self.config.fidelity
+        out, order = self.run(compiled, indexed.choice, indexed.routes, fidelity=fidelity, record=True)
+        deadline = self.config.deadline_s
+        scored = [deadline is None or e <= deadline for e in out.end]
+        expected = expected_score(compiled, out.p, out.end, deadline)
+        sampled = None
+        if seed is not None:
+            draws = np.random.default_rng(seed).random(len(out.p))
+            sampled = float(sum((pts if d < p else -pts) for pts, d, p, ok
+                                in zip(compiled.points, draws, out.p, scored) if ok))
+        return self._result(context, compiled, indexed, out, expected, sampled, seed, scored, fidelity)
+
+    def _result(self, context, compiled, indexed, out, expected, sampled, seed, scored, fidelity) -> SimulationResult:
+        from aehrl_core.domain.robots import QUALITIES
+
+        names = {f.name: f.choices([e.id for e in getattr(context, f.candidates)]) for f in self.decision_fields}
+        tasks = {}
+        for t, task in enumerate(context.tasks):
+            pick = {f.name: names[f.name][int(indexed.choice[f.name][t])] for f in self.decision_fields}
+            tasks[task.id] = TaskRecord(
+                **pick, arrive=out.arrive[t], capture_end=out.capture_end[t], start=out.start[t],
+                end=out.end[t], quality=QUALITIES[out.quality[t]], p=out.p[t], points=compiled.points[t],
+                scored=scored[t])
+        humans = {
+            h.id: [BusyInterval(s, e, KIND_NAMES[kind], context.tasks[t].id, tasks[context.tasks[t].id].robot)
+                   for s, e, kind, t in out.busy[n]]
+            for n, h in enumerate(context.humans)}
+        robots = {r.id: out.robot_end[n] for n, r in enumerate(context.robots)}
+        return SimulationResult(expected=expected, normalised=expected / compiled.total_points,
+                                makespan=out.makespan, total_points=compiled.total_points, fidelity=fidelity,
+                                sampled=sampled, sample_seed=seed, tasks=tasks, humans=humans, robots=robots)
