@@ -118,6 +118,20 @@ class SurveillanceScenario:
         for index in range(start, start + count):
             yield self.context(split, seed, index)
 
+    # -- network inputs ---------------------------------------------------------------------
+    def features(self, context: Context) -> dict[str, np.ndarray]:
+        """Per-entity features ``{"humans": (k, h), "robots": (i, r), "tasks": (j, w)}`` (float32)."""
+        from aehrl_surveillance import features as ft
+
+        return {"humans": ft.human_features(context),
+                "robots": ft.robot_features(context, self.robot_types, self.config.robot_types),
+                "tasks": ft.task_features(context)}
+
+    def feature_dims(self) -> dict[str, int]:
+        from aehrl_surveillance import features as ft
+
+        return {"humans": ft.HUMAN_DIM, "robots": ft.robot_dim(self.config.robot_types), "tasks": ft.TASK_DIM}
+
     # -- plans ----------------------------------------------------------------------------
     def check(self, plan: Plan, context: Context, doc=None) -> IndexedPlan:
         return check_plan(plan, context, self.decision_fields, doc)
@@ -152,11 +166,11 @@ class SurveillanceScenario:
             routes: Sequence[Sequence[int] | None] | None = None, *, fidelity: Fidelity | None = None,
             record: bool = False) -> tuple[Outcome, list[list[int]]]:
         """Simulate index arrays (the :class:`IndexedPlan` convention); the fast path training uses."""
-        robot = choice["robot"]
-        nav = [int(v) - 1 for v in choice["nav"]]
-        capture = [int(v) - 1 for v in choice["capture"]]
-        detect = [int(v) - 1 for v in choice["detect"]]
-        order = self.routes_for(compiled, [int(r) for r in robot], routes)
+        robot = np.asarray(choice["robot"]).tolist()
+        nav = (np.asarray(choice["nav"]) - 1).tolist()
+        capture = (np.asarray(choice["capture"]) - 1).tolist()
+        detect = (np.asarray(choice["detect"]) - 1).tolist()
+        order = self.routes_for(compiled, robot, routes)
         legs = self.legs(compiled, order, nav, fidelity or self.config.fidelity)
         record = record or self.config.deadline_s is not None
         return run_events(compiled, order, legs, nav, capture, detect, record=record), order

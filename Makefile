@@ -1,0 +1,29 @@
+# `make demo` and `make test` both create .venv when missing and install aehrl, its bundled
+# plugins and the dev extras into it (editable). Nothing depends on anything installed by hand.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.aehrl-installed
+export MPLBACKEND := Agg
+
+.PHONY: demo test install bench clean
+
+$(STAMP): pyproject.toml plugins/surveillance/pyproject.toml
+	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev,ray]' -e plugins/surveillance
+	@touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m aehrl_core.demo
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: $(STAMP)
+	$(PY) benchmarks/simulator.py
+
+clean:
+	rm -rf $(VENV) build *.egg-info plugins/*/*.egg-info .pytest_cache

@@ -1,0 +1,120 @@
+"""Commands on missions: plugins, validate, generate, simulate, baseline."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import aehrl_core as ae
+from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.plugins import default_plugins
+from aehrl_core.validate import validate_file
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("plugins", help="list installed plugins, their versions and parts")
+    p.set_defaults(handler=cmd_plugins)
+
+    p = sub.add_parser("validate", help="check YAML/JSON files (scenario, context, plan, hierarchy, ...)")
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.add_argument("--context", help="check plans against this context")
+    p.add_argument("--scenario", help="scenario for contexts and plans (default: surveillance defaults)")
+    p.set_defaults(handler=cmd_validate)
+
+    p = sub.add_parser("generate", help="write seeded contexts of a scenario")
+    p.add_argument("scenario", metavar="SCENARIO", help="scenario file or name (setting_a, b, ...)")
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--count", type=int, required=True)
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--split", choices=("train", "validation", "evaluation"), default="evaluation",
+                   help="which disjoint stream (default: evaluation)")
+    p.add_argument("--start", type=int, default=0, help="index of the first context in the stream")
+    p.add_argument("--force", action="store_true", help="overwrite existing files")
+    p.set_defaults(handler=cmd_generate)
+
+    p = sub.add_parser("simulate", help="simulate a plan on a context")
+    p.add_argument("context", metavar="CONTEXT")
+    p.add_argument("plan", metavar="PLAN")
+    p.add_argument("--scenario", help="scenario (human model, deadline, physics settings)")
+    p.add_argument("--fidelity", choices=("kinematic", "physics"))
+    p.add_argument("--seed", type=int, help="also draw the sampled score with this seed")
+    p.add_argument("--json", action="store_true", help="print the whole result as JSON")
+    p.set_defaults(handler=cmd_simulate)
+
+    p = sub.add_parser("baseline", help="make a plan with a non-learning baseline (random, greedy, local_search)")
+    p.add_argument("name", metavar="NAME")
+    p.add_argument("context", metavar="CONTEXT")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--budget", type=int, help="simulator calls (search baselines)")
+    p.add_argument("--scenario")
+    p.add_argument("--out", metavar="PLAN", help="write the plan here (.json or .yaml); default: stdout")
+    p.set_defaults(handler=cmd_baseline)
+
+
+def cmd_plugins(args: argparse.Namespace) -> int:
+    plugins = default_plugins()
+    for name, dist, version in plugins.distributions():
+        print(f"{name}  ({dist} {version})")
+        for kind, names in plugins.parts_of(name).items():
+            print(f"    {kind:<15} {', '.join(names)}")
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    failed = 0
+    context = ae.load_context(args.context, scenario=args.scenario) if args.context else None
+    for path in args.files:
+        try:
+            kind = validate_file(path, scenario=args.scenario, context=context)
+        except AehrlError as exc:
+            print(f"aehrl validate: {exc}", file=sys.stderr)
+            failed += 1
+        else:
+            print(f"ok  {path}  ({kind})")
+    return 2 if failed else 0
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    if args.count < 1 or args.seed < 0 or args.start < 0:
+        raise AehrlError("--count must be positive, --seed and --start non-negative")
+    scenario = ae.load_scenario(args.scenario)
+    out = Path(args.out)
+    width = max(3, len(str(args.start + args.count - 1)))
+    names = [out / f"{n:0{width}d}.context.json" for n in range(args.start, args.start + args.count)]
+    existing = [p for p in names if p.exists()]
+    if existing and not args.force:
+        raise ConfigError(f"{len(existing)} file(s) exist already, e.g. {existing[0]} (use --force to overwrite)",
+                          source=str(out))
+    for path, context in zip(names, scenario.contexts(args.split, args.seed, args.count, args.start)):
+        ae.dump_data(context.model_dump(mode="json"), path)
+    print(f"wrote {len(names)} contexts of {scenario.name} ({args.split}, seed {args.seed}) to {out}")
+    return 0
+
+
+def cmd_simulate(args: argparse.Namespace) -> int:
+    result = ae.simulate(args.context, args.plan, scenario=args.scenario, fidelity=args.fidelity, seed=args.seed)
+    if args.json:
+        json.dump(result.to_data(), sys.stdout, indent=1)
+        print()
+        return 0
+    print(f"expected score  {result.expected:.4f}  (normalised {result.normalised:.4f} of {result.total_points:g} points)")
+    if result.sampled is not None:
+        print(f"sampled score   {result.sampled:g}  (seed {result.sample_seed})")
+    print(f"makespan        {result.makespan:.1f} s  ({result.fidelity})")
+    return 0
+
+
+def cmd_baseline(args: argparse.Namespace) -> int:
+    plan = ae.baseline(args.name, args.context, scenario=args.scenario, seed=args.seed, budget=args.budget)
+    if args.out:
+        ae.dump_data(plan.to_data(), args.out)
+        print(f"wrote {args.name} plan to {args.out}")
+    else:
+        import yaml
+
+        sys.stdout.write(yaml.safe_dump(plan.to_data(), sort_keys=False))
+    return 0
+
+

@@ -1,0 +1,69 @@
+"""``aehrl validate``: recognise which of our formats a file is, and check it fully."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.domain.context import Context
+
+#: kind -> (does this document look like it?, check it) in the order they are tried
+Checker = Callable[[Document, Any, Any], None]
+
+
+def _check_scenario(doc: Document, scenario: Any, context: Any) -> None:
+    from aehrl_core.config.scenario import load_scenario_config
+    from aehrl_core.plugins import default_plugins
+
+    load_scenario_config(doc, default_plugins())
+
+
+def _check_context(doc: Document, scenario: Any, context: Any) -> None:
+    from aehrl_core.api import load_context
+
+    load_context(doc, scenario=scenario)
+
+
+def _check_plan(doc: Document, scenario: Any, context: Context | None) -> None:
+    from aehrl_core.api import load_plan
+    from aehrl_core.domain.plan import Plan
+
+    if context is None:
+        validate(Plan, doc)
+    else:
+        load_plan(doc, context, scenario=scenario)
+
+
+def _check_hierarchy(doc: Document, scenario: Any, context: Any) -> None:
+    from aehrl_core.config.hierarchy import load_hierarchy
+
+    load_hierarchy(doc)
+
+
+def _keys(doc: Document) -> set[str]:
+    return set(doc.data) if isinstance(doc.data, dict) else set()
+
+
+KINDS: dict[str, tuple[Callable[[Document], bool], Checker]] = {
+    "plan": (lambda d: "assignments" in _keys(d), _check_plan),
+    "hierarchy": (lambda d: "options" in _keys(d), _check_hierarchy),
+    "scenario": (lambda d: "type" in _keys(d), _check_scenario),
+    "context": (lambda d: bool({"humans", "robots", "tasks"} & _keys(d)), _check_context),
+}
+
+
+def detect(doc: Document) -> str | None:
+    return next((kind for kind, (looks, _) in KINDS.items() if looks(doc)), None)
+
+
+def validate_file(path: str | Path, *, scenario: Any = None, context: Context | None = None) -> str:
+    """Validate one file; returns its kind, raises a positioned ConfigError when it is bad."""
+    doc = read_document(path)
+    kind = detect(doc)
+    if kind is None:
+        raise doc.error((), f"not a file aehrl knows (expected one of: {', '.join(KINDS)}; "
+                            "recognised by their top-level keys)")
+    KINDS[kind][1](doc, scenario, context)
+    return kind
