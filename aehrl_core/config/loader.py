@@ -32,9 +32,10 @@ class Document:
     source: str
     node: yaml.Node | None = None
 
-    def error(self, loc: Loc, message: str, cls: type[ConfigError] = ConfigError) -> ConfigError:
+    def error(self, loc: Loc, message: str, cls: type[ConfigError] = ConfigError, *,
+              at_key: bool = False) -> ConfigError:
         """A ``cls`` error positioned at ``loc`` (the nearest existing node when it is absent)."""
-        line, column = position(self.node, loc)
+        line, column = position(self.node, loc, at_key=at_key)
         return cls(message, source=self.source, line=line, column=column, key=format_loc(loc) or None)
 
 
@@ -49,20 +50,21 @@ def format_loc(loc: Loc) -> str:
     return out
 
 
-def position(node: yaml.Node | None, loc: Loc) -> tuple[int | None, int | None]:
-    """1-based (line, column) of the node at ``loc``; of the deepest existing ancestor otherwise.
+def position(node: yaml.Node | None, loc: Loc, *, at_key: bool = False) -> tuple[int | None, int | None]:
+    """1-based (line, column) of the value at ``loc``; of the deepest existing ancestor otherwise.
 
-    For a mapping key that is present the key's own position is given (where a user looks).
+    With ``at_key`` the last mapping key's own position is given (an unknown key, say).
     """
     if node is None:
         return None, None
     mark = node.start_mark
-    for part in loc:
+    for n, part in enumerate(loc):
         if isinstance(node, yaml.MappingNode):
             hit = next(((k, v) for k, v in node.value if k.value == str(part)), None)
             if hit is None:
                 break
-            mark, node = hit[0].start_mark, hit[1]
+            last = n == len(loc) - 1
+            mark, node = (hit[0].start_mark if at_key and last else hit[1].start_mark), hit[1]
         elif isinstance(node, yaml.SequenceNode) and isinstance(part, int) and 0 <= part < len(node.value):
             node = node.value[part]
             mark = node.start_mark
@@ -171,21 +173,22 @@ def _unwrap_model(tp: Any) -> type[BaseModel] | None:
     return None
 
 
-def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str]:
+def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str, bool]:
+    """``(loc, message, point at the key rather than its value)`` of one pydantic error."""
     loc: Loc = tuple(p for p in err["loc"] if isinstance(p, int) or not str(p).startswith(("function-", "tagged-union")))
     kind = err["type"]
     ctx = err.get("ctx") or {}
     inner = ctx.get("error")
     if isinstance(inner, LocatedValueError):
-        return loc + inner.loc, str(inner)
+        return loc + inner.loc, str(inner), False
     if kind == "extra_forbidden":
         owner = _model_at(model, loc[:-1])
         known = sorted(owner.model_fields) if owner else []
         near = difflib.get_close_matches(str(loc[-1]), known, n=1)
         hint = f"; did you mean '{near[0]}'?" if near else ""
-        return loc, f"unknown key{hint} (expected one of: {', '.join(known)})" if known else "unknown key"
+        return loc, (f"unknown key{hint} (expected one of: {', '.join(known)})" if known else "unknown key"), True
     if kind == "missing":
-        return loc, "required key is missing"
+        return loc, "required key is missing", False
     msg = err["msg"]
     if msg.startswith("Value error, "):
         msg = msg[len("Value error, "):]
@@ -195,7 +198,7 @@ def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str]:
         if len(shown) > 60:
             shown = shown[:57] + "..."
         msg = f"{msg} (got {shown})"
-    return loc, msg
+    return loc, msg, False
 
 
 def validate(model: type[M], doc: Document, *, context: dict[str, Any] | None = None) -> M:
@@ -206,10 +209,10 @@ def validate(model: type[M], doc: Document, *, context: dict[str, Any] | None = 
         return model.model_validate(doc.data, context=context)
     except ValidationError as exc:
         errors = exc.errors()
-        loc, msg = _describe(errors[0], model)
+        loc, msg, at_key = _describe(errors[0], model)
         if len(errors) > 1:
             msg += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"
-        raise doc.error(loc, msg) from None
+        raise doc.error(loc, msg, at_key=at_key) from None
 
 
 def load(path: str | Path, model: type[M], *, context: dict[str, Any] | None = None) -> M:

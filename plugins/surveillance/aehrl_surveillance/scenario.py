@@ -100,6 +100,14 @@ class SurveillanceScenario:
     def from_config(cls, config: SurveillanceConfig, plugins: Plugins) -> SurveillanceScenario:
         return cls(config, plugins)
 
+    def replace(self, **changes) -> SurveillanceScenario:
+        """The same scenario with some config keys changed (validated like a file would be)."""
+        from aehrl_core.config.loader import document_from, validate
+
+        data = {**self.config.model_dump(mode="python"), **changes}
+        config = validate(self.Config, document_from(data, f"<{self.name}>"), context={"plugins": self.plugins})
+        return type(self)(config, self.plugins)
+
     @property
     def name(self) -> str:
         return self.config.name

@@ -1,0 +1,30 @@
+"""Helpers shared by the tests (importable as ``helpers`` thanks to ``pythonpath = tests``)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+#: copy of ../shared/examples (worked missions with their exact results), so a clean clone has them
+EXAMPLES = ROOT / "tests" / "data" / "examples"
+AEHRL = [sys.executable, "-m", "aehrl_core.cli"]
+
+
+def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
+    """``aehrl ARGS`` in a subprocess, text output captured."""
+    full_env = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
+    return subprocess.run([*AEHRL, *[str(a) for a in args]], capture_output=True, text=True, cwd=cwd,
+                          env=full_env, timeout=600)
+
+
+def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) -> None:
+    """Exit 2, no traceback, exactly one line on stderr containing every fragment."""
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    for fragment in fragments:
+        assert fragment in lines[0], (fragment, lines[0])
