@@ -7,4 +7,6 @@ from aehrl_core import hookimpl
 
 @hookimpl
 def aehrl_register_trainers(registry) -> None:
-    return None
+    from aehrl_core.train.trainer import PPOTrainer
+
+    registry.add("ppo", PPOTrainer)

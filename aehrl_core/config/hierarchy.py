@@ -1,0 +1,132 @@
+"""Option hierarchies as data (SPEC section 6): which fields each option fills, which encoder it
+uses, and which predecessors' action embeddings enter its attention Value.
+
+Structure is validated by pydantic; the cross-checks (scenario fields covered exactly once,
+predecessors strictly above, encoders and policies known, only HCA consumes predecessors) run in
+``model_validator(mode="after")`` with the plugins passed as validation context, so every error
+points at ``file:line:col options[2].fields`` with the nearest valid name suggested.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, ValidationInfo, model_validator
+
+from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.config.parts import PartSpec, resolve
+from aehrl_core.domain.base import StrictModel
+from aehrl_core.errors import LocatedValueError
+from aehrl_core.plugins import Plugins, default_plugins, nearest
+
+Name = str
+
+
+class EmbeddingConfig(StrictModel):
+    """The per-option recurrent embedding: per-attribute Linear + LeakyReLU, then an LSTM of ``d`` units."""
+
+    type: Literal["recurrent"] = "recurrent"
+    d: int = Field(32, ge=2, le=1024)  #: feature width of every token (the paper's Fig. 5 uses 10)
+
+
+class OptionConfig(StrictModel):
+    name: Name = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+    fields: list[str] = Field(min_length=1)  #: decision fields this option fills, decoded in this order
+    encoder: PartSpec  #: ``{type: hca | cross_attention | none, ...}``
+    predecessors: list[Name] = Field(default_factory=list)  #: options whose decisions form A_pre
+    policy: PartSpec = PartSpec(type="gru")  #: the intra-option policy
+
+
+class HierarchyConfig(StrictModel):
+    """One model of the zoo: AeHRL4, HRL3, AtRL, ... (``hierarchies/*.yaml``)."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    scenario: str = "surveillance"  #: scenario type whose decision fields the options cover
+    embedding: EmbeddingConfig = EmbeddingConfig()
+    options: list[OptionConfig] = Field(min_length=1)
+    trainer: PartSpec = PartSpec(type="ppo")
+
+    @model_validator(mode="after")
+    def _cross_checks(self, info: ValidationInfo) -> HierarchyConfig:
+        names: dict[str, int] = {}
+        for n, option in enumerate(self.options):
+            if option.name in names:
+                raise LocatedValueError(("options", n, "name"),
+                                        f"option name '{option.name}' is used twice (first at options[{names[option.name]}])")
+            for m, pred in enumerate(option.predecessors):
+                if pred == option.name:
+                    raise LocatedValueError(("options", n, "predecessors", m), "an option cannot be its own predecessor")
+                if pred not in names:
+                    later = [o.name for o in self.options[n + 1:]]
+                    why = "comes later; predecessors must come earlier" if pred in later else \
+                        f"is not an option above this one{nearest(pred, list(names))}"
+                    raise LocatedValueError(("options", n, "predecessors", m), f"'{pred}' {why}")
+            if len(set(option.predecessors)) != len(option.predecessors):
+                raise LocatedValueError(("options", n, "predecessors"), "lists an option twice")
+            names[option.name] = n
+        plugins: Plugins | None = (info.context or {}).get("plugins")
+        if plugins is None:
+            return self
+        if problem := plugins.scenarios.problem(self.scenario):
+            raise LocatedValueError(("scenario",), problem)
+        fields = [f.name for f in plugins.scenarios.get(self.scenario).decision_fields]
+        where: dict[str, tuple[int, int]] = {}
+        for n, option in enumerate(self.options):
+            for m, field in enumerate(option.fields):
+                if field not in fields:
+                    raise LocatedValueError(("options", n, "fields", m),
+                                            f"unknown decision field '{field}'{nearest(field, fields)} "
+                                            f"(fields of {self.scenario}: {', '.join(fields)})")
+                if field in where:
+                    a, b = where[field]
+                    raise LocatedValueError(("options", n, "fields", m),
+                                            f"field '{field}' is already filled by options[{a}] ({self.options[a].name})")
+                where[field] = (n, m)
+            encoder, _ = resolve(option.encoder, plugins.encoders, ("options", n, "encoder"))
+            resolve(option.policy, plugins.policies, ("options", n, "policy"))
+            uses = getattr(encoder, "uses_predecessors", False)
+            if uses and not option.predecessors:
+                raise LocatedValueError(("options", n, "encoder", "type"),
+                                        f"'{option.encoder.type}' needs predecessors (their action embedding is its "
+                                        "Value); the first option uses cross_attention")
+            if option.predecessors and not uses:
+                raise LocatedValueError(("options", n, "predecessors"),
+                                        f"encoder '{option.encoder.type}' ignores predecessors: upper decisions reach "
+                                        "an option only through the HCA's action embedding")
+        missing = [f for f in fields if f not in where]
+        if missing:
+            raise LocatedValueError(("options",), f"decision field(s) not filled by any option: {', '.join(missing)}")
+        resolve(self.trainer, plugins.trainers, ("trainer",))
+        return self
+
+    def option_fields(self) -> list[list[str]]:
+        return [list(o.fields) for o in self.options]
+
+
+def load_hierarchy(source: Document | str | Path | dict[str, Any], *, plugins: Plugins | None = None) -> HierarchyConfig:
+    """A validated hierarchy from a file, a Document or plain data."""
+    from aehrl_core.config.loader import document_from
+
+    if isinstance(source, dict):
+        doc = document_from(source, "<hierarchy>")
+    elif isinstance(source, Document):
+        doc = source
+    else:
+        doc = read_document(hierarchy_path(source))
+    return validate(HierarchyConfig, doc, context={"plugins": plugins or default_plugins()})
+
+
+def hierarchy_path(name: str | Path) -> Path:
+    """A hierarchy file from a path or a model name (``aehrl4``) under ``./hierarchies`` or the project's."""
+    from aehrl_core.api import PROJECT_ROOT
+
+    path = Path(name)
+    if path.suffix in (".yaml", ".yml", ".json") or path.exists():
+        return path
+    for folder in (Path.cwd() / "hierarchies", PROJECT_ROOT / "hierarchies"):
+        candidate = folder / f"{str(name).lower()}.yaml"
+        if candidate.exists():
+            return candidate
+    return path  # read_document reports "no such file"

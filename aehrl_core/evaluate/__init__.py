@@ -1,0 +1,1 @@
+"""Evaluation: runs over the evaluation stream, t-tests, comparison tables and pictures."""

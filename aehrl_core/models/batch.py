@@ -1,0 +1,59 @@
+"""A batch of contexts as tensors (all of one team size: one setting per batch)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from aehrl_core.domain.context import Context
+
+ATTRIBUTES = ("humans", "robots", "tasks")
+
+
+@dataclass(frozen=True)
+class ContextBatch:
+    """Per-entity features and task positions.
+
+    Shapes: humans (B, k, h), robots (B, i, r), tasks (B, j, w), task_xy (B, j, 2) in area units.
+    """
+
+    humans: torch.Tensor
+    robots: torch.Tensor
+    tasks: torch.Tensor
+    task_xy: torch.Tensor
+
+    @property
+    def size(self) -> int:
+        return self.tasks.shape[0]
+
+    @property
+    def counts(self) -> dict[str, int]:
+        return {a: getattr(self, a).shape[1] for a in ATTRIBUTES}
+
+    def attribute(self, name: str) -> torch.Tensor:
+        return getattr(self, name)
+
+    def index(self, rows: torch.Tensor | slice) -> ContextBatch:
+        return ContextBatch(self.humans[rows], self.robots[rows], self.tasks[rows], self.task_xy[rows])
+
+    def repeat(self, n: int) -> ContextBatch:
+        """Each context ``n`` times in a row (``b0 b0 b1 b1 ...``), for several samples per context."""
+        return ContextBatch(*(t.repeat_interleave(n, dim=0) for t in
+                              (self.humans, self.robots, self.tasks, self.task_xy)))
+
+    def to(self, device: torch.device | str) -> ContextBatch:
+        return ContextBatch(*(t.to(device) for t in (self.humans, self.robots, self.tasks, self.task_xy)))
+
+    @classmethod
+    def from_contexts(cls, scenario, contexts: Sequence[Context]) -> ContextBatch:
+        feats = [scenario.features(c) for c in contexts]
+        sizes = {tuple(f[a].shape[0] for a in ATTRIBUTES) for f in feats}
+        if len(sizes) != 1:
+            raise ValueError(f"a batch needs one team size, got {sorted(sizes)}")
+        stack = {a: torch.from_numpy(np.stack([f[a] for f in feats])) for a in ATTRIBUTES}
+        xy = torch.tensor([[(t.x / c.area[0], t.y / c.area[1]) for t in c.tasks] for c in contexts],
+                          dtype=torch.float32)
+        return cls(stack["humans"], stack["robots"], stack["tasks"], xy)

@@ -1,0 +1,100 @@
+"""Hierarchical cross-attribute attention (paper Sec. III-C, SPEC 6.2).
+
+For each target attribute t (humans, robots, tasks) of an option:
+``Q = x_t W_Q``, ``K = x_f W_K``, ``V = concat_features(x_f W_Vf, A_pre W_Ve)`` with
+``x_f = concat(x_hf, x_rc, x_ts)`` (F = k + i + j tokens), multi-head scaled dot-product
+attention, heads concatenated and projected back to ``d``, then ``c_t = LayerNorm(FFN(attn) + x_t)``.
+Separate weights per target attribute and per option.
+
+The projection of ``[Vf_1, Ve_1, ..., Vf_H, Ve_H]`` is computed as ``proj_f(attn Vf) + proj_e(attn Ve)``:
+the same linear map with its weight split into the rows that read each Value part. So with
+``W_Ve = 0`` (or no ``A_pre``) HCA computes exactly what cross-attribute attention computes from
+the same weights -- the ablation AtHRL differs from AeHRL only by ``A_pre``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from pydantic import Field
+from torch import nn
+
+from aehrl_core.domain.base import StrictModel
+from aehrl_core.models.batch import ATTRIBUTES
+from aehrl_core.models.encoders import EncoderOut, mean_pool
+from aehrl_core.models.shapes import check
+
+
+class AttentionConfig(StrictModel):
+    heads: int = Field(2, ge=1, le=64)
+    head_dim: int | None = Field(None, ge=1, le=1024)  #: per-head width of Q/K and of each Value part; d/heads
+    ffn_mult: int = Field(2, ge=1, le=16)  #: hidden width of the FFN, in units of d
+
+
+class AttributeAttention(nn.Module):
+    """One target attribute's (H)CA block.
+
+    Shapes: x_t (B, n, d), x_f (B, F, d), a_pre (B, F, d) or None -> c_t (B, n, d), weights (B, H, n, F).
+    """
+
+    def __init__(self, d: int, config: AttentionConfig, *, action_value: bool) -> None:
+        super().__init__()
+        self.d, self.h = d, config.heads
+        self.dk = config.head_dim or max(1, d // config.heads)
+        hd = self.h * self.dk
+        self.w_q = nn.Linear(d, hd, bias=False)
+        self.w_k = nn.Linear(d, hd, bias=False)
+        self.w_vf = nn.Linear(d, hd, bias=False)
+        self.proj_f = nn.Linear(hd, d)
+        self.w_ve = nn.Linear(d, hd, bias=False) if action_value else None
+        self.proj_e = nn.Linear(hd, d, bias=False) if action_value else None
+        self.ffn = nn.Sequential(nn.Linear(d, config.ffn_mult * d), nn.ReLU(), nn.Linear(config.ffn_mult * d, d))
+        self.norm = nn.LayerNorm(d)
+
+    def _heads(self, t: torch.Tensor) -> torch.Tensor:
+        b, n, _ = t.shape
+        return t.view(b, n, self.h, self.dk).transpose(1, 2)  # (B, H, n, dk)
+
+    def _merge(self, t: torch.Tensor) -> torch.Tensor:
+        b, _, n, _ = t.shape
+        return t.transpose(1, 2).reshape(b, n, self.h * self.dk)
+
+    def forward(self, x_t: torch.Tensor, x_f: torch.Tensor, a_pre: torch.Tensor | None
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        b, n, d = x_t.shape
+        f = x_f.shape[1]
+        check(x_f, b, f, d, name="x_f")
+        q, k = self._heads(self.w_q(x_t)), self._heads(self.w_k(x_f))
+        weights = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(self.dk), dim=-1)  # (B, H, n, F)
+        out = self.proj_f(self._merge(weights @ self._heads(self.w_vf(x_f))))
+        if a_pre is not None and self.w_ve is not None:
+            check(a_pre, b, f, d, name="a_pre")
+            out = out + self.proj_e(self._merge(weights @ self._heads(self.w_ve(a_pre))))
+        c_t = self.norm(self.ffn(out) + x_t)
+        return check(c_t, b, n, d, name="c_t"), weights
+
+
+class HCAEncoder(nn.Module):
+    """The AeHRL encoder: one HCA block per target attribute, A_pre in the Value.
+
+    Shapes: x[a] (B, n_a, d), a_pre (B, F, d) -> EncoderOut(c[a] (B, n_a, d), c_w (B, d)).
+    """
+
+    Config = AttentionConfig
+    uses_predecessors = True
+    action_value = True
+
+    def __init__(self, d: int, config: AttentionConfig | None = None) -> None:
+        super().__init__()
+        config = config or AttentionConfig()
+        self.blocks = nn.ModuleDict({a: AttributeAttention(d, config, action_value=self.action_value)
+                                     for a in ATTRIBUTES})
+
+    def forward(self, x: dict[str, torch.Tensor], a_pre: torch.Tensor | None = None, *,
+                return_attention: bool = False) -> EncoderOut:
+        x_f = torch.cat([x[a] for a in ATTRIBUTES], dim=1)
+        c, attention = {}, {}
+        for a in ATTRIBUTES:
+            c[a], attention[a] = self.blocks[a](x[a], x_f, a_pre)
+        return EncoderOut(c=c, c_w=mean_pool(c), attention=attention if return_attention else None)

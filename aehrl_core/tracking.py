@@ -1,0 +1,120 @@
+"""The one place that talks to MLflow.
+
+Default store: ``sqlite:///mlflow.db`` in the working directory (MLflow's file store is refused).
+Any database or ``http(s)://`` server URI works. Writes retry on SQLite's "database is locked",
+so several processes can share one SQLite store.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+from aehrl_core.errors import AehrlError
+
+DEFAULT_URI = "sqlite:///mlflow.db"
+EXPERIMENT = "aehrl"
+_SCHEMES = ("sqlite:", "postgresql", "mysql", "mssql", "http:", "https:", "databricks")
+T = TypeVar("T")
+
+
+def resolve_uri(uri: str | None) -> str:
+    """The tracking URI to use: the argument, ``$MLFLOW_TRACKING_URI``, or the SQLite default."""
+    uri = uri or os.environ.get("MLFLOW_TRACKING_URI") or DEFAULT_URI
+    if not uri.startswith(_SCHEMES):
+        raise AehrlError(f"tracking URI '{uri}': use a database (sqlite:///mlflow.db) or an MLflow server "
+                         "(http://host:port); MLflow's file store is not supported")
+    return uri
+
+
+def _retry(call: Callable[[], T], attempts: int = 12) -> T:
+    """Retry ``call`` while SQLite reports a locked database (concurrent writers)."""
+    delay = 0.05
+    for n in range(attempts):
+        try:
+            return call()
+        except Exception as exc:  # noqa: BLE001 -- MLflow wraps the sqlite error in several types
+            if "locked" not in str(exc).lower() and "busy" not in str(exc).lower() or n == attempts - 1:
+                raise
+            time.sleep(delay)
+            delay = min(delay * 2, 2.0)
+    raise AssertionError("unreachable")
+
+
+def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
+    """Nested config -> ``{"trainer.lr": "0.0005", ...}`` (MLflow params are flat strings)."""
+    out: dict[str, str] = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, f"{name}."))
+        elif isinstance(value, (list, tuple)) and any(isinstance(v, Mapping) for v in value):
+            for n, item in enumerate(value):
+                out.update(flatten(item, f"{name}.{n}.") if isinstance(item, Mapping) else {f"{name}.{n}": str(item)})
+        else:
+            out[name] = json.dumps(value) if isinstance(value, (list, tuple)) else str(value)
+    return out
+
+
+class Tracker:
+    """An MLflow run: params, metrics per step, artifacts, and a status that is always ended."""
+
+    def __init__(self, uri: str | None = None, experiment: str = EXPERIMENT) -> None:
+        from mlflow.tracking import MlflowClient
+
+        self.uri = resolve_uri(uri)
+        self.client = MlflowClient(tracking_uri=self.uri)
+        exp = _retry(lambda: self.client.get_experiment_by_name(experiment))
+        if exp is None:
+            try:
+                self.experiment_id = _retry(lambda: self.client.create_experiment(experiment))
+            except Exception:  # noqa: BLE001 -- created concurrently by another process
+                self.experiment_id = _retry(lambda: self.client.get_experiment_by_name(experiment)).experiment_id
+        else:
+            self.experiment_id = exp.experiment_id
+        self.run_id: str | None = None
+
+    def start(self, run_name: str, tags: Mapping[str, str]) -> str:
+        run = _retry(lambda: self.client.create_run(self.experiment_id, run_name=run_name, tags=dict(tags)))
+        self.run_id = run.info.run_id
+        return self.run_id
+
+    def resume(self, run_id: str) -> None:
+        self.run_id = run_id
+        _retry(lambda: self.client.update_run(run_id, status="RUNNING"))
+
+    def log_params(self, params: Mapping[str, Any]) -> None:
+        from mlflow.entities import Param
+
+        items = [Param(k, str(v)[:6000]) for k, v in params.items()]
+        existing = _retry(lambda: self.client.get_run(self.run_id)).data.params
+        items = [p for p in items if p.key not in existing]
+        for n in range(0, len(items), 100):
+            _retry(lambda: self.client.log_batch(self.run_id, params=items[n:n + 100]))
+
+    def set_tags(self, tags: Mapping[str, str]) -> None:
+        from mlflow.entities import RunTag
+
+        _retry(lambda: self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()]))
+
+    def log_metrics(self, rows: Iterable[tuple[int, Mapping[str, float]]]) -> None:
+        """Log ``(step, {name: value})`` rows in batches (non-finite values are skipped)."""
+        from mlflow.entities import Metric
+
+        now = int(time.time() * 1000)
+        metrics = [Metric(k, float(v), now, step) for step, values in rows for k, v in values.items()
+                   if v is not None and math.isfinite(float(v))]
+        for n in range(0, len(metrics), 900):
+            _retry(lambda: self.client.log_batch(self.run_id, metrics=metrics[n:n + 900]))
+
+    def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
+        _retry(lambda: self.client.log_artifact(self.run_id, str(path), artifact_path))
+
+    def end(self, status: str = "FINISHED") -> None:
+        if self.run_id is not None:
+            _retry(lambda: self.client.set_terminated(self.run_id, status=status))

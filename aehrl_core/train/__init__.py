@@ -1,0 +1,1 @@
+"""Training: PPO loss functions, advantage baselines, the training loop with checkpoints and resume."""

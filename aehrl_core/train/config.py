@@ -1,0 +1,43 @@
+"""Trainer settings (the ``trainer:`` block of a hierarchy file), validated like every config."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from aehrl_core.domain.base import StrictModel
+from aehrl_core.errors import LocatedValueError
+
+
+class PPOConfig(StrictModel):
+    """PPO on one-step hierarchical episodes (SPEC 6.5). Every option gets the plan's reward."""
+
+    iterations: int = Field(300, ge=1, le=10_000_000)  #: PPO iterations (one batch of rollouts each)
+    batch_contexts: int = Field(64, ge=1, le=65536)  #: training contexts per iteration
+    samples_per_context: int = Field(8, ge=1, le=1024)  #: plans sampled per context (N)
+    baseline: Literal["value", "shared"] = "shared"  #: per-option value heads (paper) or the mean of the N plans
+    reward: Literal["normalised", "expected", "sampled"] = "normalised"
+    epochs: int = Field(2, ge=1, le=100)
+    minibatch: int = Field(256, ge=1, le=1_000_000)  #: plans per gradient step
+    lr: float = Field(5e-4, gt=0, le=1.0)
+    lr_schedule: Literal["constant", "linear", "cosine"] = "cosine"
+    lr_final: float = Field(0.1, ge=0, le=1.0)  #: final learning rate as a fraction of ``lr``
+    clip: float = Field(0.2, gt=0, le=10.0)
+    ratio: Literal["decision", "option"] = "decision"  #: one PPO ratio per decision, or per option's whole sequence
+    entropy_coef: float = Field(0.01, ge=0)
+    value_coef: float = Field(0.5, ge=0)
+    max_grad_norm: float = Field(1.0, gt=0)
+    normalise_advantages: bool = True
+    target_kl: float | None = Field(None, gt=0)  #: stop an iteration's epochs early above this KL
+    validate_every: int = Field(10, ge=1)  #: iterations between validations (and checkpoints)
+    validation_contexts: int = Field(64, ge=1)
+    workers: int = Field(2, ge=0, le=256)  #: simulator processes (0: simulate in this process)
+    threads: int = Field(2, ge=1, le=256)  #: torch intra-op threads
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PPOConfig:
+        if self.baseline == "shared" and self.samples_per_context < 2:
+            raise LocatedValueError(("samples_per_context",),
+                                    "the shared baseline needs at least 2 samples per context")
+        return self

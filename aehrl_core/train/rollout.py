@@ -1,0 +1,101 @@
+"""Scoring plans for training: the scenario's fast simulator, in worker processes when asked.
+
+Workers rebuild the scenario from its config and regenerate contexts from ``(split, seed, index)``,
+so only small index arrays cross process borders. With ``workers=0`` everything runs here.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+#: ``(split, seed, index)`` names a context of a stream
+ContextKey = tuple[str, int, int]
+
+
+@dataclass(frozen=True)
+class Job:
+    key: ContextKey
+    choices: list[dict[str, np.ndarray]]
+    sample_seeds: list[int] | None = None  #: with ``reward: sampled``
+
+
+_WORKER: dict = {}
+
+
+def _init(scenario_type: str, config: dict) -> None:
+    import aehrl_core as ae
+    from aehrl_core.plugins import default_plugins
+
+    cls = default_plugins().scenarios.get(scenario_type)
+    _WORKER["scenario"] = ae.load_scenario(cls.Config.model_validate(config))
+    _WORKER["cache"] = {}
+
+
+def _compiled(scenario, cache: dict, key: ContextKey):
+    hit = cache.get(key)
+    if hit is None:
+        if len(cache) > 4096:
+            cache.clear()
+        context = scenario.context(*key)
+        hit = cache[key] = (context, scenario.compile(context))
+    return hit
+
+
+def score_jobs(scenario, cache: dict, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+    """Per job, ``(score, makespan, sum of points)`` per plan: the expected score, or a sampled one with seeds."""
+    from aehrl_core.domain.plan import IndexedPlan
+
+    out = []
+    for job in jobs:
+        context, compiled = _compiled(scenario, cache, job.key)
+        if job.sample_seeds is None:
+            out.append([(*scenario.expected(compiled, c), compiled.total_points) for c in job.choices])
+        else:
+            routes = (None,) * len(context.robots)
+            results = [scenario.simulate(context, IndexedPlan(c, routes), seed=s, compiled=compiled)
+                       for c, s in zip(job.choices, job.sample_seeds)]
+            out.append([(r.sampled, r.makespan, r.total_points) for r in results])
+    return out
+
+
+def _work(jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+    return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
+
+
+class Scorer:
+    """Scores batches of plans, in ``workers`` spawned processes (0: in this process)."""
+
+    def __init__(self, scenario, workers: int) -> None:
+        self.scenario, self.workers = scenario, workers
+        self.cache: dict = {}
+        self.pool = None
+        if workers > 0:
+            ctx = multiprocessing.get_context("spawn")
+            self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init,
+                                            initargs=(scenario.config.type, scenario.config.model_dump(mode="json")))
+
+    def score(self, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+        if self.pool is None or len(jobs) < 2:
+            return score_jobs(self.scenario, self.cache, jobs)
+        chunks = [list(jobs[n::self.workers]) for n in range(self.workers)]
+        results = list(self.pool.map(_work, chunks))
+        out: list = [None] * len(jobs)
+        for n, chunk in enumerate(results):
+            out[n::self.workers] = chunk
+        return out
+
+    def close(self) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            self.pool = None
+
+    def __enter__(self) -> Scorer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -1,0 +1,237 @@
+"""``aehrl train``: a training run with validation, best checkpoint, MLflow tracking and resume.
+
+The loop checkpoints at every validation. Metrics reach MLflow when a checkpoint is written, so an
+interrupted run (Ctrl-C, SIGTERM, even SIGKILL) never logs an iteration its resume will redo: each
+iteration is logged exactly once. Ctrl-C and SIGTERM also save the last finished iteration first and
+end the MLflow run as KILLED.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import signal
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from aehrl_core.config.hierarchy import HierarchyConfig, hierarchy_path, load_hierarchy
+from aehrl_core.config.loader import Document, validate
+from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.models.hierarchy import build_policy
+from aehrl_core.train import checkpoint as ck
+from aehrl_core.train.config import PPOConfig
+from aehrl_core.train.rollout import Scorer
+from aehrl_core.train.trainer import PPOTrainer
+
+
+@dataclass
+class TrainResult:
+    out: Path
+    iterations: int
+    best: dict[str, float]
+    last: dict[str, float]
+    run_id: str | None
+
+
+def parse_overrides(items: list[str] | None) -> dict[str, Any]:
+    """``["lr=1e-3", "baseline=value"]`` -> ``{"lr": 0.001, "baseline": "value"}`` (JSON, else YAML, else text)."""
+    import yaml
+
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, raw = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"expected KEY=VALUE, got '{item}'", source="--set")
+        try:
+            value = json.loads(raw)
+        except json.JSONDecodeError:
+            value = yaml.safe_load(raw) if raw.strip() else raw
+        out[key.strip().removeprefix("trainer.")] = value
+    return out
+
+
+def resolve_trainer(kind: str, params: Mapping[str, Any], overrides: Mapping[str, Any], plugins) -> tuple[Any, Any]:
+    """The trainer class and its config: a hierarchy's ``trainer:`` parameters with command-line overrides."""
+    cls = plugins.trainers.get(kind)
+    return cls, validate(cls.Config, Document({**params, **overrides}, "command line (--set/--iterations)", None))
+
+
+def _default_out(hierarchy: HierarchyConfig, scenario, seed: int) -> Path:
+    return Path("runs") / f"{hierarchy.name.lower()}-{scenario.name}-s{seed}"
+
+
+def _meta(hierarchy: HierarchyConfig, scenario, config: PPOConfig, seed: int, **extra) -> dict[str, Any]:
+    return {"format": ck.FORMAT, "model": hierarchy.name, "setting": scenario.name, "seed": seed,
+            "hierarchy": hierarchy.model_dump(mode="json"),
+            "trainer": {"type": hierarchy.trainer.type, **config.model_dump(mode="json")},
+            "scenario": scenario.config.model_dump(mode="json"), "versions": ck.versions(), **extra}
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def _raise_interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
+    raise _Interrupted()
+
+
+def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Any = "setting_a", *,
+          iterations: int | None = None, seed: int = 0, out: str | Path | None = None,
+          tracking_uri: str | None = None, tracking: bool = True, device: str = "cpu",
+          overrides: Mapping[str, Any] | None = None, resume: str | Path | None = None,
+          progress: bool = True) -> TrainResult:
+    """Train a hierarchy on a scenario; see ``aehrl train --help``. Returns where the model is."""
+    from aehrl_core.api import load_scenario
+    from aehrl_core.plugins import default_plugins
+
+    plugins = default_plugins()
+    overrides = dict(overrides or {})
+    if iterations is not None:
+        overrides["iterations"] = iterations
+    if resume is not None:
+        out = Path(resume)
+        meta = ck.load_meta(out)
+        hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
+        scenario = load_scenario(plugins.scenarios.get(meta["scenario"]["type"]).Config.model_validate(meta["scenario"]))
+        seed = int(meta["seed"])
+        saved = {k: v for k, v in meta["trainer"].items() if k != "type"}
+        trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
+        if not (out / ck.STATE).is_file():
+            raise AehrlError(f"{out}: no {ck.STATE} to resume from (the run was stopped before its first checkpoint)")
+    else:
+        if hierarchy is None:
+            raise AehrlError("a hierarchy is needed (a file or a name like aehrl4)")
+        hierarchy_cfg = hierarchy if isinstance(hierarchy, HierarchyConfig) else load_hierarchy(hierarchy_path(hierarchy),
+                                                                                                 plugins=plugins)
+        scenario = load_scenario(scenario)
+        trainer_cls, config = resolve_trainer(hierarchy_cfg.trainer.type, hierarchy_cfg.trainer.params, overrides,
+                                              plugins)
+        out = Path(out) if out is not None else _default_out(hierarchy_cfg, scenario, seed)
+        if (out / ck.STATE).exists() or (out / ck.META).exists():
+            raise AehrlError(f"{out}: holds a run already; continue it with --resume {out} or choose another --out")
+    if hierarchy_cfg.scenario != scenario.config.type:
+        raise AehrlError(f"hierarchy {hierarchy_cfg.name} is for scenario type '{hierarchy_cfg.scenario}', "
+                         f"not '{scenario.config.type}'")
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise AehrlError(f"--device {device}: CUDA is not available on this machine")
+    torch.set_num_threads(config.threads)
+    policy = build_policy(hierarchy_cfg, scenario, plugins, seed=seed).to(device)
+    tracker = None
+    with Scorer(scenario, config.workers) as scorer:
+        trainer = trainer_cls(policy, scenario, config, seed=seed, scorer=scorer, device=device)
+        state: dict[str, Any] = {"history": [], "best": None, "run_id": None}
+        if resume is not None:
+            saved = ck.load_tensors(out / ck.STATE, map_location=device)
+            trainer.load_state_dict(saved["trainer"])
+            state = json.loads(saved["run"])
+        meta = _meta(hierarchy_cfg, scenario, config, seed)
+        if tracking:
+            from aehrl_core.tracking import Tracker
+
+            tracker = Tracker(tracking_uri)
+            if state["run_id"]:
+                tracker.resume(state["run_id"])
+            else:
+                state["run_id"] = tracker.start(f"{hierarchy_cfg.name}-{scenario.name}-s{seed}", {
+                    "aehrl.kind": "train", "aehrl.model": hierarchy_cfg.name, "aehrl.setting": scenario.name,
+                    "aehrl.seed": str(seed), "aehrl.out": str(out.resolve())})
+                from aehrl_core.tracking import flatten
+
+                tracker.log_params(flatten({"seed": seed, "hierarchy": meta["hierarchy"], "trainer": meta["trainer"],
+                                            "scenario": meta["scenario"], "versions": meta["versions"]}))
+            meta["tracking"] = {"uri": tracker.uri, "run_id": state["run_id"], "experiment_id": tracker.experiment_id}
+        return _loop(trainer, config, out, meta, state, tracker, progress)
+
+
+def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict, tracker, progress: bool
+          ) -> TrainResult:
+    from tqdm import tqdm
+
+    out.mkdir(parents=True, exist_ok=True)
+    pending: list[tuple[int, dict[str, float]]] = []
+    snapshot = None  # (trainer state, run state, pending) after the last finished iteration
+
+    def write_checkpoint(trainer_state, run_state, rows) -> None:
+        ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
+        if tracker is not None and rows:
+            tracker.log_metrics(rows)
+        with open(out / "metrics.jsonl", "w", encoding="utf-8") as fh:
+            for row in run_state["history"]:
+                fh.write(json.dumps(row) + "\n")
+        rows.clear()
+
+    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM,)}
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    status = "FAILED"
+    bar = tqdm(total=config.iterations, initial=trainer.iterations_done, disable=not progress, unit="it",
+               desc=f"{meta['model']} {meta['setting']}", dynamic_ncols=True)
+    last: dict[str, float] = {}
+    try:
+        if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
+            ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
+        while trainer.iterations_done < config.iterations:
+            it = trainer.iterations_done
+            last = trainer.iteration()
+            done = trainer.iterations_done
+            if done % config.validate_every == 0 or done == config.iterations:
+                last.update(trainer.validate())
+                if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
+                    state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
+                    ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
+                    ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()},
+                                 out / ck.META)
+            state["history"].append({"iteration": it, **last})
+            pending.append((it, last))
+            if "val/score_mean" in last:
+                write_checkpoint(trainer.state_dict(), state, pending)
+                snapshot = None
+            else:
+                snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
+            bar.update(1)
+            bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
+                            val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
+        status = "FINISHED"
+        _finish(out, meta, state, tracker)
+    except (KeyboardInterrupt, _Interrupted):
+        status = "KILLED"
+        if snapshot is not None:  # keep every finished iteration
+            write_checkpoint(*snapshot)
+        raise KeyboardInterrupt from None
+    finally:
+        bar.close()
+        signal.signal(signal.SIGTERM, previous[signal.SIGTERM])
+        if tracker is not None:
+            tracker.end(status)
+    return TrainResult(out, trainer.iterations_done, state["best"] or {}, last, state["run_id"])
+
+
+def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
+    from aehrl_core.evaluate.plots import training_curve
+
+    curve = training_curve(state["history"], out / "curve.png", title=f"{meta['model']} on {meta['setting']}")
+    if tracker is not None:
+        for name in (ck.WEIGHTS, ck.META, "metrics.jsonl"):
+            if (out / name).exists():
+                tracker.log_artifact(out / name, "model" if name != "metrics.jsonl" else None)
+        tracker.log_artifact(curve)
+        try:
+            hierarchy_file = hierarchy_path(meta["model"])
+            if hierarchy_file.exists():
+                tracker.log_artifact(hierarchy_file, "config")
+        except OSError:
+            pass
+        if state["best"]:
+            tracker.log_metrics([(state["best"]["iteration"], {f"best/{k.split('/', 1)[1]}": v
+                                                               for k, v in state["best"].items() if "/" in k})])
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+

@@ -1,0 +1,188 @@
+"""PPO for the one-step hierarchical episode (SPEC 6.5): one :meth:`PPOTrainer.iteration` at a time.
+
+Per iteration: ``batch_contexts`` fresh contexts from the training stream, ``samples_per_context``
+plans sampled for each, every plan scored by the simulator, every option rewarded with the plan's
+score. Advantages come from the per-option value heads (the paper) or the shared per-context mean
+of the N plans; then ``epochs`` passes of shuffled minibatches of the clipped surrogate, entropy
+bonus and value loss, with gradient clipping and a learning-rate schedule.
+
+Seeds are threaded: one ``SeedSequence(seed)`` spawns the sampling ``torch.Generator``, the numpy
+minibatch shuffler and the sampled-reward seeds; contexts are ``("train", seed, n)`` of the stream.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+import torch
+
+from aehrl_core.models.batch import ContextBatch
+from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.train.baselines import shared_advantages, value_advantages
+from aehrl_core.train.config import PPOConfig
+from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
+from aehrl_core.train.rollout import Job, Scorer
+
+
+def _lr_factor(config: PPOConfig, iteration: int) -> float:
+    frac = min(1.0, iteration / max(1, config.iterations))
+    if config.lr_schedule == "constant":
+        return 1.0
+    if config.lr_schedule == "linear":
+        return 1.0 - (1.0 - config.lr_final) * frac
+    return config.lr_final + (1.0 - config.lr_final) * 0.5 * (1.0 + math.cos(math.pi * frac))
+
+
+class PPOTrainer:
+    """Trains a :class:`HierarchicalPolicy` in place. ``state_dict`` holds everything resume needs."""
+
+    Config = PPOConfig
+
+    def __init__(self, policy: HierarchicalPolicy, scenario, config: PPOConfig, *, seed: int,
+                 scorer: Scorer, device: str = "cpu") -> None:
+        self.policy, self.scenario, self.config = policy, scenario, config
+        self.seed, self.scorer, self.device = seed, scorer, torch.device(device)
+        streams = np.random.SeedSequence(seed).spawn(3)
+        self.generator = torch.Generator(device=self.device).manual_seed(int(streams[0].generate_state(1)[0]))
+        self.shuffle = np.random.default_rng(streams[1])
+        self.sample_seeds = np.random.default_rng(streams[2])
+        self.optimizer = torch.optim.Adam(policy.parameters(), lr=config.lr)
+        self.iterations_done = 0
+        self._validation: ContextBatch | None = None
+
+    # -- one iteration ----------------------------------------------------------------------
+    def _contexts(self, it: int) -> tuple[list, list]:
+        b = self.config.batch_contexts
+        keys = [("train", self.seed, it * b + n) for n in range(b)]
+        return keys, [self.scenario.context(*k) for k in keys]
+
+    def _rewards(self, keys, choices, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(reward, expected-or-sampled score, makespan) per plan."""
+        sampled = self.config.reward == "sampled"
+        jobs = [Job(k, choices[n * samples:(n + 1) * samples],
+                    self.sample_seeds.integers(0, 2**31, samples).tolist() if sampled else None)
+                for n, k in enumerate(keys)]
+        rows = np.array([r for job in self.scorer.score(jobs) for r in job])  # (M, 3)
+        score, makespan, total = rows[:, 0], rows[:, 1], rows[:, 2]
+        reward = score if self.config.reward == "expected" else score / total
+        return reward, score, makespan
+
+    def iteration(self) -> dict[str, float]:
+        cfg, policy = self.config, self.policy
+        it = self.iterations_done
+        for group in self.optimizer.param_groups:
+            group["lr"] = cfg.lr * _lr_factor(cfg, it)
+        t0 = time.perf_counter()
+        keys, contexts = self._contexts(it)
+        n = cfg.samples_per_context
+        batch = ContextBatch.from_contexts(self.scenario, contexts).repeat(n).to(self.device)
+        policy.eval()
+        with torch.no_grad():
+            roll = policy(batch, generator=self.generator)
+        t1 = time.perf_counter()
+        reward, score, makespan = self._rewards(keys, policy.choices(roll.actions), n)
+        t2 = time.perf_counter()
+        rewards = torch.as_tensor(reward, dtype=torch.float32, device=self.device)
+        n_opt = len(policy.options)
+        if cfg.baseline == "shared":
+            adv = shared_advantages(rewards, n).unsqueeze(1).expand(-1, n_opt)
+        else:
+            adv = value_advantages(rewards, roll.values)
+        if cfg.normalise_advantages:
+            adv = torch.stack([normalise(adv[:, o]) for o in range(n_opt)], dim=1)
+        stats = self._update(batch, roll, adv.contiguous(), rewards)
+        t3 = time.perf_counter()
+        self.iterations_done += 1
+        m = {
+            "train/score_mean": float(score.mean()), "train/reward_mean": float(reward.mean()),
+            "train/score_best_of_n": float(score.reshape(-1, n).max(1).mean()),
+            "train/makespan_mean": float(makespan.mean()), "lr": self.optimizer.param_groups[0]["lr"],
+            "time/rollout_s": t1 - t0, "time/simulate_s": t2 - t1, "time/update_s": t3 - t2,
+            "throughput/contexts_per_s": cfg.batch_contexts / (t3 - t0),
+            "throughput/plans_per_s": len(reward) / (t3 - t0),
+        }
+        for o, option in enumerate(policy.options):
+            m[f"options/{option.name}/entropy"] = float(roll.entropy[o].mean())
+        m.update(stats)
+        return m
+
+    def _update(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor) -> dict[str, float]:
+        cfg, policy = self.config, self.policy
+        policy.train()
+        total = batch.size
+        sums = {"losses/policy": 0.0, "losses/value": 0.0, "losses/entropy": 0.0, "train/kl": 0.0,
+                "train/clipfrac": 0.0, "time/forward_s": 0.0, "time/backward_s": 0.0}
+        steps = 0
+        for _ in range(cfg.epochs):
+            order = torch.as_tensor(self.shuffle.permutation(total), device=self.device)
+            kls = []
+            for start in range(0, total, cfg.minibatch):
+                idx = order[start:start + cfg.minibatch]
+                f0 = time.perf_counter()
+                new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()})
+                pol = ent = 0.0
+                clipfrac = kl = 0.0
+                for o in range(len(policy.options)):
+                    new_lp, old_lp = new.logp[o], roll.logp[o][idx]
+                    if cfg.ratio == "option":
+                        new_lp, old_lp = new_lp.sum((1, 2)), old_lp.sum((1, 2))
+                    loss_o, clip_o, kl_o = ppo_loss(new_lp, old_lp, adv[idx, o], clip=cfg.clip)
+                    pol = pol + loss_o
+                    ent = ent + new.entropy[o].mean()
+                    clipfrac, kl = clipfrac + float(clip_o), kl + float(kl_o)
+                vloss = value_loss(new.values.reshape(-1), rewards[idx].repeat_interleave(new.values.shape[1])) \
+                    if cfg.baseline == "value" else torch.zeros((), device=self.device)
+                loss = pol - cfg.entropy_coef * ent + cfg.value_coef * vloss
+                f1 = time.perf_counter()
+                self.optimizer.zero_grad(set_to_none=True)
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
+                self.optimizer.step()
+                f2 = time.perf_counter()
+                n_opt = len(policy.options)
+                for key, value in (("losses/policy", float(pol.detach())), ("losses/value", float(vloss.detach())),
+                                   ("losses/entropy", float(ent.detach()) / n_opt), ("train/kl", kl / n_opt),
+                                   ("train/clipfrac", clipfrac / n_opt), ("time/forward_s", f1 - f0),
+                                   ("time/backward_s", f2 - f1)):
+                    sums[key] += value
+                kls.append(kl / n_opt)
+                steps += 1
+            if cfg.target_kl is not None and np.mean(kls) > cfg.target_kl:
+                break
+        out = {k: v / max(1, steps) for k, v in sums.items()}
+        out["time/forward_s"] *= steps
+        out["time/backward_s"] *= steps
+        return out
+
+    # -- validation -------------------------------------------------------------------------
+    def validate(self) -> dict[str, float]:
+        """Greedy plans on the fixed validation contexts ``("validation", seed, 0..V-1)``."""
+        keys = [("validation", self.seed, n) for n in range(self.config.validation_contexts)]
+        contexts = [self.scenario.context(*k) for k in keys]
+        batch = ContextBatch.from_contexts(self.scenario, contexts).to(self.device)
+        self.policy.eval()
+        with torch.no_grad():
+            out = self.policy(batch, greedy=True)
+        jobs = [Job(k, [c]) for k, c in zip(keys, self.policy.choices(out.actions))]
+        rows = np.array([job[0] for job in self.scorer.score(jobs)])
+        return {"val/score_mean": float(rows[:, 0].mean()), "val/normalised_mean": float((rows[:, 0] / rows[:, 2]).mean()),
+                "val/makespan_mean": float(rows[:, 1].mean())}
+
+    # -- state ------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {"model": self.policy.state_dict(), "optimizer": self.optimizer.state_dict(),
+                "torch_rng": self.generator.get_state(), "iteration": self.iterations_done,
+                "numpy_rng": json.dumps({"shuffle": self.shuffle.bit_generator.state,
+                                         "samples": self.sample_seeds.bit_generator.state})}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.policy.load_state_dict(state["model"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.generator.set_state(state["torch_rng"])
+        self.iterations_done = int(state["iteration"])
+        rngs = json.loads(state["numpy_rng"])
+        self.shuffle.bit_generator.state = rngs["shuffle"]
+        self.sample_seeds.bit_generator.state = rngs["samples"]

@@ -1,0 +1,23 @@
+# AeHRL4 (the paper's model): HCA encoders, each option sees the option above through A_pre.
+# SPEC section 6; trainer settings documented in docs/training.md.
+name: AeHRL4
+scenario: surveillance
+embedding: {type: recurrent, d: 32}
+options:
+  - name: robot
+    fields: [robot]
+    encoder: {type: cross_attention, heads: 2}
+  - name: nav
+    fields: [nav]
+    encoder: {type: hca, heads: 2}
+    predecessors: [robot]
+  - name: capture
+    fields: [capture]
+    encoder: {type: hca, heads: 2}
+    predecessors: [nav]
+  - name: detect
+    fields: [detect]
+    encoder: {type: hca, heads: 2}
+    predecessors: [capture]
+trainer:
+  type: ppo

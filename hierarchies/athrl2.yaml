@@ -1,0 +1,14 @@
+# AtHRL2 (ablation): the AeHRL2 hierarchy with cross-attribute attention and no A_pre.
+# SPEC section 6; trainer settings documented in docs/training.md.
+name: AtHRL2
+scenario: surveillance
+embedding: {type: recurrent, d: 32}
+options:
+  - name: allocate
+    fields: [robot, nav, capture]
+    encoder: {type: cross_attention, heads: 2}
+  - name: detect
+    fields: [detect]
+    encoder: {type: cross_attention, heads: 2}
+trainer:
+  type: ppo

@@ -1,0 +1,20 @@
+# AtHRL4 (ablation): the AeHRL4 hierarchy with cross-attribute attention and no A_pre.
+# SPEC section 6; trainer settings documented in docs/training.md.
+name: AtHRL4
+scenario: surveillance
+embedding: {type: recurrent, d: 32}
+options:
+  - name: robot
+    fields: [robot]
+    encoder: {type: cross_attention, heads: 2}
+  - name: nav
+    fields: [nav]
+    encoder: {type: cross_attention, heads: 2}
+  - name: capture
+    fields: [capture]
+    encoder: {type: cross_attention, heads: 2}
+  - name: detect
+    fields: [detect]
+    encoder: {type: cross_attention, heads: 2}
+trainer:
+  type: ppo
