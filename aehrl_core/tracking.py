@@ -118,3 +118,62 @@ class Tracker:
     def end(self, status: str = "FINISHED") -> None:
         if self.run_id is not None:
             _retry(lambda: self.client.set_terminated(self.run_id, status=status))
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
+def start_server(backend_uri: str | None = None, *, host: str = "127.0.0.1", port: int | None = None,
+                 artifacts: str | Path | None = None, log: str | Path | None = None, wait_s: float = 120.0):
+    """Start ``mlflow server`` (one worker, job execution off) and wait until it answers.
+
+    Returns ``(process, url)``; stop it with :func:`stop_server` (by pid, the whole process group).
+    """
+    import subprocess
+    import sys
+    import urllib.request
+
+    backend = resolve_uri(backend_uri)
+    port = port or free_port(host)
+    cmd = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", backend, "--host", host,
+           "--port", str(port), "--workers", "1"]
+    if artifacts is not None:
+        Path(artifacts).mkdir(parents=True, exist_ok=True)
+        cmd += ["--artifacts-destination", str(Path(artifacts).resolve()), "--serve-artifacts"]
+    env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
+    out = open(log, "ab") if log else subprocess.DEVNULL  # noqa: SIM115 -- owned by the child
+    proc = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+    url = f"http://{host}:{port}"
+    deadline = time.time() + wait_s
+    while time.time() < deadline:
+        if proc.poll() is not None:
+            raise AehrlError(f"mlflow server exited with status {proc.returncode} (backend {backend})")
+        try:
+            with urllib.request.urlopen(f"{url}/health", timeout=2) as reply:
+                if reply.status == 200:
+                    return proc, url
+        except OSError:
+            time.sleep(0.5)
+    stop_server(proc)
+    raise AehrlError(f"mlflow server did not answer on {url} within {wait_s:.0f} s")
+
+
+def stop_server(proc) -> None:
+    """Stop a server from :func:`start_server` by its pid (its process group: workers too)."""
+    import signal
+
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=20)
+        except Exception:  # noqa: BLE001 -- still alive: force it
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from aehrl_core.errors import AehrlError
 
 #: command modules, in the order ``aehrl --help`` lists them
-COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn")
+COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn", "aehrl_core.cli.experiment")
 
 
 class _Parser(argparse.ArgumentParser):

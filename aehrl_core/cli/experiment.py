@@ -1,0 +1,87 @@
+"""Commands of the paper's experiment: evaluate, compare."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from aehrl_core.errors import AehrlError
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("evaluate", help="evaluate checkpoints and baselines on the same unseen contexts")
+    p.add_argument("contenders", nargs="+", metavar="MODEL_OR_BASELINE",
+                   help="checkpoint directories (aehrl train --out) or baselines: random, greedy, local_search[@BUDGET]")
+    p.add_argument("--scenario", default="setting_a")
+    p.add_argument("--episodes", type=int, default=500, help="evaluation contexts (default 500)")
+    p.add_argument("--seed", type=int, default=0, help="evaluation stream seed (default 0)")
+    p.add_argument("--samples", type=int, default=1, help="also report best-of-N sampling for learned models")
+    p.add_argument("--out", metavar="FILE", help="report file (default: evaluations/<setting>-seed<S>-n<N>.json)")
+    p.add_argument("--workers", type=int, help="processes for search baselines (default: 2)")
+    p.add_argument("--json", action="store_true", help="print the summaries as JSON")
+    p.add_argument("--tracking-uri")
+    p.add_argument("--no-tracking", action="store_true")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(handler=cmd_evaluate)
+
+    p = sub.add_parser("compare", help="the paper's comparison table, CSV and bar chart from evaluation reports")
+    p.add_argument("reports", nargs="+", metavar="EVALUATION")
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.set_defaults(handler=cmd_compare)
+    add_ui(sub)
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from aehrl_core.evaluate.runner import evaluate
+
+    if args.samples < 1:
+        raise AehrlError("--samples must be at least 1")
+    report = evaluate(args.contenders, args.scenario, episodes=args.episodes, seed=args.seed, samples=args.samples,
+                      out=args.out, workers=args.workers, tracking=not args.no_tracking,
+                      tracking_uri=args.tracking_uri, progress=not args.quiet)
+    if args.json:
+        json.dump({c["label"]: c["summary"] for c in report["contenders"]}, sys.stdout, indent=1)
+        print()
+        return 0
+    print(f"{report['setting']}: {report['episodes']} evaluation contexts (seed {report['seed']}) -> {report['path']}")
+    print(f"{'model':<26}{'APS':>9}{'std':>8}{'norm.':>8}{'sampled':>9}{'std':>8}{'makespan':>10}{'ms/plan':>9}")
+    for c in report["contenders"]:
+        s = c["summary"]
+        print(f"{c['label']:<26}{s['aps']:>9.1f}{s['aps_std']:>8.1f}{s['normalised_mean']:>8.3f}"
+              f"{s['sampled_mean']:>9.1f}{s['sampled_std']:>8.1f}{s['makespan_mean']:>10.0f}{s['ms_per_plan']:>9.1f}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from aehrl_core.evaluate.compare import compare
+
+    done = compare(args.reports, args.out)
+    for setting, data in done.items():
+        print(data["markdown"])
+        print(f"wrote {', '.join(data['files'])}")
+    return 0
+
+
+def add_ui(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("ui", help="start the MLflow UI on 127.0.0.1 for this project's store")
+    p.add_argument("--tracking-uri", help="store to show (default: sqlite:///mlflow.db here)")
+    p.add_argument("--port", type=int, default=5000)
+    p.set_defaults(handler=cmd_ui)
+
+
+def cmd_ui(args: argparse.Namespace) -> int:
+    from aehrl_core.tracking import resolve_uri, start_server, stop_server
+
+    uri = resolve_uri(args.tracking_uri)
+    if uri.startswith("http"):
+        raise AehrlError(f"{uri} is a server already: open it in a browser")
+    proc, url = start_server(uri, port=args.port)
+    print(f"MLflow UI for {uri} at {url}  (experiment 'aehrl'; Ctrl-C stops it)", flush=True)
+    try:
+        proc.wait()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        stop_server(proc)
+    return 0

@@ -1,0 +1,138 @@
+"""``aehrl compare``: the paper's comparison (Fig. 4) from evaluation reports of one setting.
+
+Each AeHRL variant is tested against its HRL and AtHRL ablations (same number of options) and
+against the baselines RA and AtRL with Welch's two-sided t-test on the per-context expected scores,
+starred as in the paper. Non-learning references (greedy, local_search) are extra rows with every
+model's ratio to local_search. Output: ``comparison.md``, ``comparison.csv`` and ``comparison.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate.stats import stars, welch
+
+_FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
+
+
+def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
+    """Contenders per setting from evaluation reports; a label seen twice in one setting is an error."""
+    from aehrl_core.evaluate.runner import FORMAT
+
+    by_setting: dict[str, dict[str, Any]] = {}
+    for path in paths:
+        path = Path(path)
+        try:
+            report = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError) as exc:
+            raise AehrlError(f"{path}: not a readable evaluation report ({exc})") from None
+        if not isinstance(report, dict) or report.get("format") != FORMAT:
+            raise AehrlError(f"{path}: not an {FORMAT} file (made by aehrl evaluate)")
+        setting = by_setting.setdefault(report["setting"], {"episodes": report["episodes"], "seed": report["seed"],
+                                                            "contenders": {}, "sources": []})
+        if (report["episodes"], report["seed"]) != (setting["episodes"], setting["seed"]):
+            raise AehrlError(f"{path}: evaluated on {report['episodes']} contexts with seed {report['seed']}, "
+                             f"the others on {setting['episodes']} with seed {setting['seed']}: not the same contexts")
+        for entry in report["contenders"]:
+            if entry["label"] in setting["contenders"]:
+                raise AehrlError(f"{path}: '{entry['label']}' appears in two reports of {report['setting']}")
+            setting["contenders"][entry["label"]] = entry
+        setting["sources"].append(str(path))
+    return by_setting
+
+
+def _reference(contenders: dict[str, Any]) -> str | None:
+    return next((name for name in contenders if name.startswith("local_search")), None)
+
+
+def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
+    """One row per contender: summary, ratio to local_search, and (for AeHRL) tests against the others."""
+    ref = _reference(contenders)
+    ref_aps = contenders[ref]["summary"]["aps"] if ref else None
+    rows = []
+    for label, entry in contenders.items():
+        s = entry["summary"]
+        row = {"model": label, "aps": s["aps"], "aps_std": s["aps_std"], "normalised": s["normalised_mean"],
+               "sampled": s["sampled_mean"], "sampled_std": s["sampled_std"], "makespan": s["makespan_mean"],
+               "ms_per_plan": s["ms_per_plan"],
+               "ratio_to_local_search": (s["aps"] / ref_aps) if ref_aps else None, "tests": {}}
+        m = _FAMILY.match(label)
+        if m and m.group(1) == "AeHRL":
+            n = m.group(2)
+            for other in ("RA", "AtRL", f"HRL{n}", f"AtHRL{n}"):
+                if other in contenders:
+                    t, df, p = welch(entry["per_context"]["expected"], contenders[other]["per_context"]["expected"])
+                    row["tests"][other] = {"t": t, "df": df, "p": p, "stars": stars(p) if t > 0 else "",
+                                           "diff": s["aps"] - contenders[other]["summary"]["aps"]}
+        rows.append(row)
+    order = {"AeHRL": 0, "AtHRL": 1, "HRL": 2}
+
+    def key(row):
+        m = _FAMILY.match(row["model"])
+        if m:
+            return (0, -int(m.group(2)), order[m.group(1)], row["model"])
+        rank = {"AtRL": 1, "RA": 2}.get(row["model"].split(" ")[0], 3 if not row["model"].startswith(("greedy", "local")) else 4)
+        return (rank, 0, 0, row["model"])
+
+    return sorted(rows, key=key)
+
+
+def _test_cell(row: dict[str, Any], other: str) -> str:
+    test = row["tests"].get(other)
+    if test is None:
+        return ""
+    return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g})"
+
+
+def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
+    tests = ["RA", "AtRL", "HRLn", "AtHRLn"]
+    head = ("| model | APS ± std | normalised | sampled ± std | makespan (s) | ms / plan | ÷ local_search | "
+            + " | ".join(f"vs {t}" for t in tests) + " |")
+    lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; Welch two-sided t-tests of each "
+             "AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001).", "",
+             head, "|" + "---|" * (7 + len(tests))]
+    for row in rows:
+        m = _FAMILY.match(row["model"])
+        n = m.group(2) if m else ""
+        cells = [_test_cell(row, t.replace("n", n) if t.endswith("n") else t) for t in tests]
+        ratio = f"{row['ratio_to_local_search']:.3f}" if row["ratio_to_local_search"] is not None else ""
+        lines.append(f"| {row['model']} | {row['aps']:.1f} ± {row['aps_std']:.1f} | {row['normalised']:.3f} | "
+                     f"{row['sampled']:.1f} ± {row['sampled_std']:.1f} | {row['makespan']:.0f} | "
+                     f"{row['ms_per_plan']:.1f} | {ratio} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str, Any]]:
+    """Write the comparison of every setting found in ``paths`` to ``out``; returns the rows per setting."""
+    from aehrl_core.evaluate.plots import comparison_chart
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    done = {}
+    by_setting = load_reports(paths)
+    for setting, data in by_setting.items():
+        rows = comparison_rows(data["contenders"])
+        stem = out / (f"comparison-{setting}" if len(by_setting) > 1 else "comparison")
+        md = markdown_table(setting, rows, data["episodes"])
+        stem.with_suffix(".md").write_text(md, encoding="utf-8")
+        with open(stem.with_suffix(".csv"), "w", newline="", encoding="utf-8") as fh:
+            writer = csv.writer(fh)
+            tests = sorted({t for r in rows for t in r["tests"]})
+            writer.writerow(["model", "aps", "aps_std", "normalised", "sampled", "sampled_std", "makespan",
+                             "ms_per_plan", "ratio_to_local_search"] + [f"p_vs_{t}" for t in tests]
+                            + [f"stars_vs_{t}" for t in tests])
+            for r in rows:
+                writer.writerow([r["model"], r["aps"], r["aps_std"], r["normalised"], r["sampled"], r["sampled_std"],
+                                 r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"]]
+                                + [r["tests"].get(t, {}).get("p", "") for t in tests]
+                                + [r["tests"].get(t, {}).get("stars", "") for t in tests])
+        chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
+        done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
+                                                                                  (".md", ".csv", ".png")]}
+    return done

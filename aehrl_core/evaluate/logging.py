@@ -1,0 +1,76 @@
+"""Evaluation runs in MLflow: one run per contender, nested under its training run when there is one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+
+def log_evaluation(report: dict[str, Any], path: Path, scenario, tracking_uri: str | None,
+                   pictures: bool = True) -> list[str]:
+    """Log every contender of ``report`` as an evaluation run; returns their run ids."""
+    import tempfile
+
+    from aehrl_core.tracking import Tracker
+
+    tracker = Tracker(tracking_uri)
+    ids = []
+    for entry in report["contenders"]:
+        tags = {"aehrl.kind": "evaluation", "aehrl.model": entry["label"], "aehrl.setting": report["setting"],
+                "aehrl.eval_seed": str(report["seed"]), "aehrl.episodes": str(report["episodes"]),
+                "aehrl.contender": entry["kind"]}
+        if entry.get("train_run_id"):
+            tags["aehrl.train_run_id"] = entry["train_run_id"]
+            if _exists(tracker, entry["train_run_id"]):
+                tags["mlflow.parentRunId"] = entry["train_run_id"]
+        run_id = tracker.start(f"eval {entry['label']} {report['setting']}", tags)
+        status = "FAILED"
+        try:
+            tracker.log_params({"source": entry["source"], "budget": entry.get("budget"), "samples": entry["samples"],
+                                "episodes": report["episodes"], "seed": report["seed"], "setting": report["setting"]})
+            tracker.log_metrics([(0, {f"eval/{k}": v for k, v in entry["summary"].items()})])
+            tracker.log_artifact(path)
+            if pictures:
+                with tempfile.TemporaryDirectory() as tmp:
+                    for picture in _pictures(entry, report, scenario, Path(tmp)):
+                        tracker.log_artifact(picture, "pictures")
+            status = "FINISHED"
+        finally:
+            tracker.end(status)
+        ids.append(run_id)
+    return ids
+
+
+def _exists(tracker, run_id: str) -> bool:
+    try:
+        tracker.client.get_run(run_id)
+        return True
+    except Exception:  # noqa: BLE001 -- trained against another store
+        return False
+
+
+def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario, tmp: Path) -> list[Path]:
+    """The first evaluation context's timeline and map under this contender's plan, and its attention."""
+    from aehrl_core.evaluate import plots
+    from aehrl_core.evaluate.runner import plan_seed
+
+    context = scenario.context("evaluation", report["seed"], 0)
+    if entry["kind"] == "learned":
+        from aehrl_core.assign import load_policy
+
+        policy = load_policy(entry["source"], scenario=scenario)
+        plan = policy.assign(context, samples=entry["samples"], seed=report["seed"])
+    else:
+        plan = scenario.plugins.baselines.get(entry["source"])(scenario, context, seed=plan_seed(report["seed"], 0),
+                                                               budget=entry.get("budget"))
+    out = []
+    stem = "".join(ch if ch.isalnum() else "_" for ch in entry["label"])
+    result = scenario.simulate(context, plan)
+    out.append(plots.timeline(context, result, tmp / f"{stem}-timeline.png").path)
+    out.append(plots.mission_map(context, result, tmp / f"{stem}-map.png").path)
+    if entry["kind"] == "learned":
+        att = policy.attention(context)
+        if att:
+            option = list(att)[-1]
+            out.append(plots.attention_map(context, att, option, tmp / f"{stem}-attention.png").path)
+    return out

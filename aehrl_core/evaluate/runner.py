@@ -1,0 +1,233 @@
+"""``aehrl evaluate``: every contender on the same unseen contexts of the evaluation stream (SPEC 7).
+
+Contenders are trained checkpoints (greedy decoding; ``--samples N`` adds a best-of-N row) and
+registered baselines (``random`` is the paper's RA, with a fixed seed; ``local_search@8000`` sets a
+search budget). Every plan is simulated in full: expected score (APS), normalised score, one sampled
+score per context (the same draw seed for every contender on a context), makespan, and the time
+it took to plan. Finished contexts are appended to ``OUT.parts/`` as they come, so an interrupted
+evaluation resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing
+import os
+import platform
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate.stats import mean_std
+
+FORMAT = "aehrl-evaluation/1"
+LABELS = {"random": "RA"}
+METRICS = ("expected", "normalised", "sampled", "makespan", "seconds")
+
+
+@dataclass
+class Contender:
+    label: str
+    kind: str  #: "learned" or "baseline"
+    source: str  #: checkpoint directory or baseline name
+    budget: int | None = None
+    samples: int = 1
+    train_run_id: str | None = None
+    setting: str | None = None  #: what a learned model was trained on
+
+    def key(self, scenario_name: str, seed: int) -> str:
+        text = json.dumps([self.label, self.kind, str(Path(self.source).resolve()) if self.kind == "learned"
+                           else self.source, self.budget, self.samples, scenario_name, seed])
+        return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+@dataclass
+class ContenderResult:
+    contender: Contender
+    summary: dict[str, float]
+    per_context: dict[str, list[float]] = field(default_factory=dict)
+
+
+def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> list[Contender]:
+    """Checkpoint directories and baseline names (``NAME`` or ``NAME@BUDGET``) as contenders."""
+    from aehrl_core.train import checkpoint as ck
+
+    out: list[Contender] = []
+    for spec in specs:
+        path = Path(spec)
+        if (path / ck.META).is_file():
+            meta = ck.load_meta(path)
+            run_id = (meta.get("tracking") or {}).get("run_id")
+            base = Contender(meta["model"], "learned", str(path), train_run_id=run_id, setting=meta.get("setting"))
+            out.append(base)
+            if samples > 1:
+                out.append(Contender(f"{meta['model']} best-of-{samples}", "learned", str(path), samples=samples,
+                                     train_run_id=run_id, setting=meta.get("setting")))
+            continue
+        name, _, budget = spec.partition("@")
+        if problem := plugins.baselines.problem(name):
+            hint = "" if path.suffix or "/" not in spec else f" ({spec} is not a checkpoint directory)"
+            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a baseline: {problem}{hint}")
+        if budget and not budget.isdigit():
+            raise AehrlError(f"'{spec}': the budget after @ must be a whole number of simulator calls")
+        label = LABELS.get(name, name) + (f"@{budget}" if budget else "")
+        out.append(Contender(label, "baseline", name, budget=int(budget) if budget else None))
+    seen: dict[str, int] = {}
+    for c in out:  # two checkpoints of one model (seeds): keep both, tell them apart
+        seen[c.label] = seen.get(c.label, 0) + 1
+        if seen[c.label] > 1:
+            c.label = f"{c.label} ({Path(c.source).name})"
+    return out
+
+
+def sample_seed(seed: int, index: int) -> int:
+    """The draw seed of context ``index``'s sampled score: shared by every contender (paired noise)."""
+    return int(np.random.SeedSequence(seed, spawn_key=(3, index)).generate_state(1)[0])
+
+
+def plan_seed(seed: int, index: int) -> int:
+    """The seed a seeded baseline (RA, local search) gets on context ``index``: fixed per evaluation."""
+    return int(np.random.SeedSequence(seed, spawn_key=(4, index)).generate_state(1)[0])
+
+
+_W: dict[str, Any] = {}
+
+
+def _worker_init(scenario_type: str, config: dict) -> None:
+    import aehrl_core as ae
+    from aehrl_core.plugins import default_plugins
+
+    cls = default_plugins().scenarios.get(scenario_type)
+    _W["scenario"] = ae.load_scenario(cls.Config.model_validate(config))
+
+
+def _run_baseline(scenario, name: str, index: int, seed: int, budget: int | None) -> dict[str, float]:
+    context = scenario.context("evaluation", seed, index)
+    t0 = time.perf_counter()
+    plan = scenario.plugins.baselines.get(name)(scenario, context, seed=plan_seed(seed, index), budget=budget)
+    seconds = time.perf_counter() - t0
+    return _score(scenario, context, plan, seed, index, seconds)
+
+
+def _baseline_job(args) -> tuple[int, dict[str, float]]:
+    name, index, seed, budget = args
+    return index, _run_baseline(_W["scenario"], name, index, seed, budget)
+
+
+def _score(scenario, context, plan, seed: int, index: int, seconds: float) -> dict[str, float]:
+    result = scenario.simulate(context, plan, seed=sample_seed(seed, index))
+    return {"expected": result.expected, "normalised": result.normalised, "sampled": result.sampled,
+            "makespan": result.makespan, "seconds": seconds}
+
+
+def _learned_rows(contender: Contender, scenario, seed: int, todo: list[int], chunk: int = 50):
+    """Yield ``(index, row)``: greedy (or best-of-N) plans decoded in batches; time per plan = batch time / size."""
+    from aehrl_core.assign import load_policy
+
+    policy = load_policy(contender.source, scenario=scenario)
+    for start in range(0, len(todo), chunk):
+        indices = todo[start:start + chunk]
+        contexts = [scenario.context("evaluation", seed, n) for n in indices]
+        t0 = time.perf_counter()
+        plans = policy.assign_many(contexts, samples=contender.samples, seed=seed)
+        per_plan = (time.perf_counter() - t0) / len(indices)
+        for n, context, plan in zip(indices, contexts, plans):
+            yield n, _score(scenario, context, plan, seed, n, per_plan)
+
+
+def _parts_file(out: Path, contender: Contender, scenario, seed: int) -> Path:
+    return out.with_name(out.name + ".parts") / f"{contender.key(scenario.name, seed)}.jsonl"
+
+
+def evaluate(specs: Sequence[str], scenario: Any = "setting_a", *, episodes: int = 500, seed: int = 0,
+             samples: int = 1, out: str | Path | None = None, workers: int | None = None,
+             tracking: bool = True, tracking_uri: str | None = None, progress: bool = True) -> dict[str, Any]:
+    """Evaluate contenders on ``episodes`` contexts ``("evaluation", seed, 0..)``; returns (and writes) the report."""
+    from tqdm import tqdm
+
+    from aehrl_core.api import load_scenario
+
+    scenario = load_scenario(scenario)
+    if episodes < 2:
+        raise AehrlError("--episodes must be at least 2 (standard deviations and t-tests need two)")
+    contenders = resolve_contenders(specs, scenario.plugins, samples=samples)
+    out = Path(out) if out else Path("evaluations") / f"{scenario.name}-seed{seed}-n{episodes}.json"
+    workers = min(2, os.cpu_count() or 1) if workers is None else workers
+    results = []
+    pool = None
+    try:
+        for contender in contenders:
+            parts = _parts_file(out, contender, scenario, seed)
+            rows: dict[int, dict[str, float]] = {}
+            if parts.exists():
+                for line in parts.read_text().splitlines():
+                    if line.strip():
+                        row = json.loads(line)
+                        rows[row.pop("index")] = row
+            todo = [n for n in range(episodes) if n not in rows]
+            parts.parent.mkdir(parents=True, exist_ok=True)
+            bar = tqdm(total=episodes, initial=episodes - len(todo), desc=f"{contender.label:>18}", unit="ctx",
+                       disable=not progress, dynamic_ncols=True)
+            with open(parts, "a", encoding="utf-8") as fh:
+                if contender.kind == "learned":
+                    stream = _learned_rows(contender, scenario, seed, todo)
+                elif workers > 0 and len(todo) > 4 and contender.source not in ("random",):
+                    if pool is None:
+                        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                                   initializer=_worker_init,
+                                                   initargs=(scenario.config.type, scenario.config.model_dump(mode="json")))
+                    stream = pool.map(_baseline_job, [(contender.source, n, seed, contender.budget) for n in todo])
+                else:
+                    stream = ((n, _run_baseline(scenario, contender.source, n, seed, contender.budget)) for n in todo)
+                for n, row in stream:
+                    rows[n] = row
+                    fh.write(json.dumps({"index": n, **row}) + "\n")
+                    fh.flush()
+                    bar.update(1)
+            bar.close()
+            per_context = {m: [rows[n][m] for n in range(episodes)] for m in METRICS}
+            results.append(ContenderResult(contender, summarise(per_context), per_context))
+    finally:
+        if pool is not None:
+            pool.shutdown(cancel_futures=True)
+    report = {"format": FORMAT, "setting": scenario.name, "scenario": scenario.config.model_dump(mode="json"),
+              "seed": seed, "episodes": episodes, "machine": machine(),
+              "contenders": [{**asdict(r.contender), "summary": r.summary, "per_context": r.per_context}
+                             for r in results]}
+    from aehrl_core.api import dump_data
+
+    dump_data(report, out)
+    if tracking:
+        from aehrl_core.evaluate.logging import log_evaluation
+
+        log_evaluation(report, out, scenario, tracking_uri)
+    for r in results:
+        parts = _parts_file(out, r.contender, scenario, seed)
+        parts.unlink(missing_ok=True)
+    try:
+        out.with_name(out.name + ".parts").rmdir()
+    except OSError:
+        pass
+    report["path"] = str(out)
+    return report
+
+
+def summarise(per_context: dict[str, list[float]]) -> dict[str, float]:
+    aps, aps_std = mean_std(per_context["expected"])
+    sampled, sampled_std = mean_std(per_context["sampled"])
+    return {"aps": aps, "aps_std": aps_std, "normalised_mean": float(np.mean(per_context["normalised"])),
+            "sampled_mean": sampled, "sampled_std": sampled_std,
+            "makespan_mean": float(np.mean(per_context["makespan"])),
+            "ms_per_plan": 1000.0 * float(np.mean(per_context["seconds"]))}
+
+
+def machine() -> dict[str, Any]:
+    return {"host": platform.node(), "cpus": os.cpu_count(), "processor": platform.processor() or platform.machine(),
+            "python": platform.python_version(), "load_average": round(os.getloadavg()[0], 2)}
