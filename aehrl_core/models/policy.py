@@ -140,17 +140,19 @@ class GRUPolicy(nn.Module):
         check(task_xy, b, j, 2, name="task_xy")
         cands = {f.name: self.tokens.candidates(f, c) for f in self.fields}
         keys = {f.name: self.key[f.name](cands[f.name]) for f in self.fields}
+        # decision embeddings of every candidate (a Linear commutes with picking a row)
+        embeds = {f.name: self.embed[f.name](cands[f.name]) for f in self.fields}
         h = torch.tanh(self.h0(c_w)).unsqueeze(0)
         if actions is not None:
-            return self._score(c_ts, c_w, task_xy, cands, keys, h, actions)
-        return self._decode(c_ts, c_w, task_xy, cands, keys, h, greedy, generator)
+            return self._score(c_ts, c_w, task_xy, cands, keys, embeds, h, actions)
+        return self._decode(c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator)
 
-    def _score(self, c_ts, c_w, task_xy, cands, keys, h, actions) -> DecodeOut:
+    def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions) -> DecodeOut:
         b, j, d = c_ts.shape
         chosen = {}
         for f in self.fields:
             check(actions[f.name], b, j, name=f"actions[{f.name}]")
-            chosen[f.name] = self.embed[f.name](gather_rows(cands[f.name], actions[f.name]))
+            chosen[f.name] = gather_rows(embeds[f.name], actions[f.name])
         step = sum(chosen.values())
         prev = torch.cat([self.start.expand(b, 1, d), step[:, :-1]], dim=1)
         g, _ = self.gru(torch.cat([c_w.unsqueeze(1).expand(b, j, d), c_ts, prev], dim=-1), h)
@@ -167,7 +169,7 @@ class GRUPolicy(nn.Module):
             q = q + chosen[f.name]
         return DecodeOut(dict(actions), torch.stack(logps, -1), torch.stack(ents, -1))
 
-    def _decode(self, c_ts, c_w, task_xy, cands, keys, h, greedy, generator) -> DecodeOut:
+    def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator) -> DecodeOut:
         b, j, d = c_ts.shape
         rows = torch.arange(b, device=c_ts.device)
         loads = {f.name: _StepLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", c_ts)
@@ -189,7 +191,7 @@ class GRUPolicy(nn.Module):
                     a = torch.multinomial(logp_all.exp(), 1, generator=generator).squeeze(-1)
                 lp_t.append(logp_all.gather(-1, a.unsqueeze(-1)).squeeze(-1))
                 en_t.append(-(logp_all.exp() * logp_all).sum(-1))
-                e = self.embed[f.name](cands[f.name][rows, a])
+                e = embeds[f.name][rows, a]
                 q, step = q + e, step + e
                 out[f.name].append(a)
                 if loads is not None:
