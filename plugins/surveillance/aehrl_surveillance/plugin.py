@@ -38,3 +38,11 @@ def aehrl_register_route_planners(registry) -> None:
 def aehrl_register_envs(registry) -> None:
     registry.add("aehrl/Surveillance-v0", "aehrl_surveillance.env:SurveillanceEnv")
     registry.add("aehrl/SurveillanceHierarchical-v0", "aehrl_surveillance.env:HierarchicalSurveillanceEnv")
+
+
+@hookimpl
+def aehrl_register_baselines(registry) -> None:
+    from aehrl_surveillance.baselines import greedy, local_search
+
+    registry.add("greedy", greedy)
+    registry.add("local_search", local_search)

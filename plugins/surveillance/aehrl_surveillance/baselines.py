@@ -1,0 +1,378 @@
+"""Non-learning baselines of the surveillance scenario: a constructive greedy and a local search.
+
+Both read the scenario's own model -- robot tables, image tables and the human model's success
+function -- off the compiled context, and return a :class:`Plan` with default routes.
+
+What good plans look like (SPEC section 4 note): the score has no time term, so the best plans
+send classifications to the strongest human(s), get high-quality images (a UGV whose capture a
+high-tier operator co-controls), and pace each classifier into the ideal workload band by slowing
+the robots that feed it (low-tier operators co-driving), while fatigue bounds how long that can
+last. :func:`greedy` builds such a plan from a load model; :func:`local_search` starts from the
+best of several such structured plans and anneals over small changes, counted in simulations.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Sequence
+
+import numpy as np
+
+from aehrl_core.domain.context import Context
+from aehrl_core.domain.plan import Plan
+from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
+from aehrl_surveillance.simulator import CompiledContext
+
+FIELDS = ("robot", "nav", "capture", "detect")
+RoutePlanner = Callable[[Sequence[Sequence[float]], Sequence[int], int], list[int]]
+Choice = dict[str, np.ndarray]  #: index arrays per field (the IndexedPlan convention)
+#: workload the greedy paces each classifier to (the ideal band is [0.45, 0.65)); one plan each
+PACES = (0.5, 0.6, 0.7)
+DEFAULT_BUDGET = 8000
+LO, HO = 0, 2  #: operator tiers
+
+
+class Team:
+    """What the heuristics read off a compiled context: strengths, tiers, robots, geometry."""
+
+    def __init__(self, compiled: CompiledContext, route_planner: RoutePlanner) -> None:
+        self.c = compiled
+        self.route_planner = route_planner
+        ctx = compiled.context
+        self.k, self.i, self.j = len(ctx.humans), len(ctx.robots), len(ctx.tasks)
+        self.tier = np.array(compiled.operator_tier)
+        self.diff = np.array(compiled.difficulty)
+        self.points = np.array(compiled.points)
+        self.xy = np.array([[t.x, t.y] for t in ctx.tasks], dtype=float)
+        self.base_xy = np.asarray(ctx.base, dtype=float)
+        #: classification strength: P - 1/2 at full factors, for a mid-length job
+        self.strength = np.array([self.p_human(h, 60.0, 0.0, 0.0) - 0.5 for h in range(self.k)])
+        self.by_strength = np.argsort(-self.strength, kind="stable")
+        self.memo: dict = {}  #: detections already worked out, by (quality, pace, capturer)
+
+    def p_human(self, h: int, t_bar: float, start: float, load: float, pace: float = 0.55) -> float:
+        """The human model's P for a job of ``t_bar`` starting at ``start`` after ``load`` busy seconds, paced."""
+        s = max(start, 300.0)
+        return self.c.success(h, s, [s - 300.0 * pace], [s], load, t_bar)
+
+    def quality(self, r: int, capturer: int) -> int:
+        """Image quality index of robot ``r`` when ``capturer`` (-1: auto) co-controls the capture."""
+        return self.c.qualities[r][1 if capturer < 0 else self.tier[capturer]]
+
+    def speed(self, r: int, driver: int) -> float:
+        return self.c.speeds[r][1 if driver < 0 else self.tier[driver]]
+
+    def route(self, tasks: list[int]) -> list[int]:
+        """The visiting order the scenario's route planner gives ``tasks``."""
+        return self.route_planner(self.c.dist, tasks, self.c.base)
+
+    def legs(self, route: list[int]) -> list[float]:
+        """Lengths of the legs to each task of ``route`` from the base (the return leg excluded)."""
+        here, out = self.c.base, []
+        for t in route:
+            out.append(self.c.dist[here][t])
+            here = t
+        return out
+
+    def sectors(self, tasks: list[int], robots: list[int], offset: float = 0.0) -> dict[int, int]:
+        """Split ``tasks`` into equal angular sectors around the base, one per robot."""
+        d = self.xy[tasks] - self.base_xy
+        angle = (np.arctan2(d[:, 1], d[:, 0]) + offset) % (2 * math.pi)
+        order = np.argsort(angle, kind="stable")
+        return {tasks[t]: robots[n * len(robots) // len(tasks)] for n, t in enumerate(order)}
+
+
+# -- greedy -----------------------------------------------------------------------------------
+
+
+def _capturer(team: Team) -> int:
+    """The high-tier operator with the least classification strength, else -1 (auto)."""
+    for h in team.by_strength[::-1]:
+        if team.tier[h] == HO:
+            return int(h)
+    return -1
+
+
+def _detections(team: Team, quality: int, pace: float, capturer: int) -> np.ndarray:
+    """Detect per task (-1 onboard): hardest first, each to the best option given the loads so far."""
+    key = (quality, pace, capturer)
+    if key not in team.memo:
+        team.memo[key] = _assign_detections(team, quality, pace, capturer)
+    return team.memo[key].copy()
+
+
+def _assign_detections(team: Team, quality: int, pace: float, capturer: int) -> np.ndarray:
+    load = np.zeros(team.k)
+    detect = np.full(team.j, -1)
+    for t in np.argsort(-team.points, kind="stable"):
+        d, pts = team.diff[t], team.points[t]
+        t_bar = T_BAR[quality][d]
+        best, best_v = -1, pts * (2 * P_RC[quality][d] - 1)
+        for h in range(team.k):
+            extra = CAPTURE_S if h == capturer else 0.0
+            start = (load[h] + extra) / pace
+            v = pts * (2 * team.p_human(h, t_bar, start, load[h] + extra, pace) - 1)
+            if v > best_v + 1e-9:
+                best, best_v = h, v
+        if best >= 0:
+            load[best] += t_bar + (CAPTURE_S if best == capturer else 0.0)
+        detect[t] = best
+    return detect
+
+
+def _tour(team: Team, r: int, tasks: list[int], driver: int = -1) -> tuple[list[int], float, float]:
+    """Robot ``r``'s route over ``tasks``, its driving length, and its seconds with ``driver`` (captures in)."""
+    route = team.route(tasks)
+    length = sum(team.legs(route))
+    return route, length, length / team.speed(r, driver) + CAPTURE_S * len(route)
+
+
+def _pace_legs(team: Team, r: int, tasks: list[int], target: float, driver: int, nav: np.ndarray) -> None:
+    """Let ``driver`` co-drive a share of robot ``r``'s legs so that its tour lasts about ``target`` s."""
+    if not tasks or driver < 0:
+        return
+    route, _, alone = _tour(team, r, tasks)
+    _, _, driven = _tour(team, r, tasks, driver)
+    if abs(driven - alone) < 1e-9 or (target - alone) * (driven - alone) <= 0:
+        return  # this driver moves the tour away from the target
+    share = min(1.0, (target - alone) / (driven - alone))
+    for n, t in enumerate(route):
+        if math.floor((n + 1) * share) > math.floor(n * share):
+            nav[t] = driver + 1
+
+
+def greedy_choice(team: Team, pace: float, *, shared: bool = False, capture_by_classifier: bool = False,
+                  offset: float = 0.0) -> Choice:
+    """One constructive plan: detections by load, robots by sectors, legs paced by co-driving.
+
+    ``shared``: all tasks on as few best-image robots as keep up with the busiest classifier (its
+    work / ``pace``); otherwise one robot stream per classifier and onboard tasks on the rest.
+    ``capture_by_classifier``: a high-tier classifier co-controls its own captures.
+    """
+    j = team.j
+    capturer = _capturer(team)
+    robots = sorted(range(team.i), key=lambda r: (-team.quality(r, capturer), -team.c.speeds[r][1], r))
+    quality = team.quality(robots[0], capturer)
+    best_robots = [r for r in robots if team.quality(r, capturer) == quality]
+    detect = _detections(team, quality, pace, -1 if capture_by_classifier else capturer)
+    classifiers = [int(h) for h in team.by_strength if (detect == h).any()]
+    capture = np.full(j, capturer)
+    if capture_by_classifier:
+        own = np.array([h >= 0 and team.tier[h] == HO for h in detect], dtype=bool)
+        capture[own] = detect[own]
+    t_bar = np.array([T_BAR[quality][d] for d in team.diff])
+    work = {h: float(t_bar[detect == h].sum() + CAPTURE_S * ((capture == h) & (detect == h)).sum())
+            for h in classifiers}
+    robot = np.zeros(j, dtype=np.int64)
+    tasks = list(range(j))
+    if shared or not classifiers:
+        duration = max(work.values(), default=0.0) / pace
+        for m in range(1, len(best_robots) + 1):
+            groups = team.sectors(tasks, best_robots[:m], offset)
+            robot[list(groups)] = list(groups.values())
+            if max(_tour(team, r, [t for t in tasks if robot[t] == r])[2] for r in best_robots[:m]) <= duration:
+                break
+        targets = {r: duration for r in best_robots}
+    else:
+        targets = {}
+        for n, h in enumerate(classifiers):
+            r = robots[n % len(robots)]
+            robot[detect == h] = r
+            targets[r] = targets.get(r, 0.0) + work[h] / pace
+        onboard = [t for t in tasks if detect[t] < 0]
+        if onboard:
+            spare = [r for r in best_robots if r not in targets] or best_robots
+            for t, r in team.sectors(onboard, spare, offset).items():
+                robot[t] = r
+    # co-drivers: low-tier humans who classify nothing, weakest first, one per robot while they last
+    drivers = [int(h) for h in team.by_strength[::-1] if team.tier[h] == LO and int(h) not in classifiers]
+    nav = np.zeros(j, dtype=np.int64)
+    for n, (r, target) in enumerate(targets.items()):
+        driver = drivers[n % len(drivers)] if drivers else -1
+        _pace_legs(team, r, [t for t in tasks if robot[t] == r], target, driver, nav)
+    return {"robot": robot, "nav": nav, "capture": capture + 1, "detect": detect + 1}
+
+
+def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = None) -> Plan:
+    """The best of the constructive variants of :func:`greedy_choices`, by the scenario's own simulation.
+
+    Each variant assigns detections hardest task first to the option (onboard or a human) with the
+    highest expected points given the loads so far (fatigue from the load at the pacing target),
+    gives robots spatial sectors, and co-drives legs slow to pace the classifiers. ``seed``
+    rotates the sectors; ``budget`` is unused (it simulates ``4 * len(PACES)`` plans).
+    """
+    del budget
+    compiled = scenario.compile(context)
+    team = Team(compiled, scenario.route_planner)
+    offset = float(np.random.default_rng(seed).uniform(0, 2 * math.pi)) if seed else 0.0
+    best = max(greedy_choices(team, offset), key=lambda ch: scenario.expected(compiled, ch)[0])
+    return scenario.plan_from_indices(context, best)
+
+
+def greedy_choices(team: Team, offset: float = 0.0) -> Iterator[Choice]:
+    """The greedy's variants: shared or per-classifier robots, who captures, each pacing target."""
+    for shared in (True, False):
+        for by_classifier in (False, True):
+            for pace in PACES:
+                yield greedy_choice(team, pace, shared=shared, capture_by_classifier=by_classifier, offset=offset)
+
+
+# -- structured starts ------------------------------------------------------------------------
+
+
+def pattern_choice(team: Team, robots: int, capture: str, nav: str, classifiers: int) -> Choice | None:
+    """One expert classifies (a second takes every third task), ``robots`` robots in sectors drive.
+
+    ``capture``: ``expert``, ``operator`` (see :func:`_capturer`) or ``auto``; ``nav``: ``slow`` (each
+    robot co-driven by a low-tier non-classifier), ``one`` (every leg by the weakest non-classifier,
+    which serialises the robots) or ``auto``. ``None`` where the team cannot staff the pattern.
+    """
+    j = team.j
+    if team.k == 0:
+        return None
+    expert = int(team.by_strength[0])
+    second = int(team.by_strength[1]) if team.k > 1 else expert
+    capturer = {"expert": expert, "operator": _capturer(team), "auto": -1}[capture]
+    if capture == "operator" and capturer < 0:
+        return None
+    fleet = sorted(range(team.i), key=lambda r: (-team.quality(r, capturer), -team.c.speeds[r][1], r))[:robots]
+    if len(fleet) < robots:
+        return None
+    choice = {"robot": np.zeros(j, dtype=np.int64), "nav": np.zeros(j, dtype=np.int64),
+              "capture": np.full(j, capturer + 1, dtype=np.int64), "detect": np.full(j, expert + 1)}
+    if classifiers == 2:
+        choice["detect"][np.arange(j) % 3 == 2] = second + 1
+    for t, r in team.sectors(list(range(j)), fleet).items():
+        choice["robot"][t] = r
+    busy = {expert, second} if classifiers == 2 else {expert}
+    others = [int(h) for h in team.by_strength[::-1] if int(h) not in busy]
+    if nav == "slow":
+        drivers = [h for h in others if team.tier[h] == LO]
+        if not drivers:
+            return None
+        for n, r in enumerate(fleet):
+            choice["nav"][choice["robot"] == r] = drivers[n % len(drivers)] + 1
+    elif nav == "one":
+        if not others:
+            return None
+        choice["nav"][:] = others[0] + 1
+    return choice
+
+
+#: (robots, capture, nav, classifiers), most often best first (measured on setting a)
+PATTERNS = [(1, "expert", "slow", 1), (1, "operator", "slow", 1), (1, "expert", "slow", 2),
+            (1, "operator", "auto", 2), (1, "expert", "auto", 1), (1, "operator", "slow", 2),
+            (1, "expert", "one", 1), (2, "operator", "slow", 1), (1, "operator", "auto", 1),
+            (2, "expert", "slow", 1), (3, "operator", "slow", 2), (1, "auto", "slow", 1),
+            (2, "operator", "slow", 2), (1, "expert", "auto", 2), (3, "operator", "slow", 1),
+            (2, "operator", "auto", 1)]
+
+
+def starts(team: Team, offset: float = 0.0) -> Iterator[Choice]:
+    """Structured plans, the most promising first: the greedy's, then expert-centred patterns."""
+    yield from greedy_choices(team, offset)
+    for pattern in PATTERNS:
+        choice = pattern_choice(team, *pattern)
+        if choice is not None:
+            yield choice
+
+
+# -- local search -----------------------------------------------------------------------------
+
+
+class Budget:
+    """Counted simulations of one compiled context; every simulation the search makes goes through here."""
+
+    def __init__(self, scenario, compiled: CompiledContext, calls: int) -> None:
+        self.scenario, self.compiled, self.left = scenario, compiled, calls
+
+    def __call__(self, choice: Choice) -> float:
+        assert self.left > 0, "simulation budget spent"
+        self.left -= 1
+        return self.scenario.expected(self.compiled, choice)[0]
+
+
+#: move mix of the annealing: (one value, a value copied from another task, a swap of two tasks'
+#: values, one field of all of a robot's tasks, one field of a few random tasks)
+MOVES = (0.3, 0.3, 0.2, 0.1, 0.1)
+
+
+def _propose(cur: list[np.ndarray], team: Team, rng: np.random.Generator,
+             moves: tuple[float, ...]) -> tuple[int, np.ndarray, np.ndarray]:
+    """A random small change: ``(field, task indices, their new values)``."""
+    j = team.j
+    size = (team.i, team.k + 1, team.k + 1, team.k + 1)
+    f = int(rng.integers(4))
+    move = int(np.searchsorted(np.cumsum(moves), rng.random() * sum(moves), side="right"))
+    if move == 0:
+        idx = rng.integers(j, size=1)
+        return f, idx, rng.integers(size[f], size=1)
+    if move == 1:
+        return f, rng.integers(j, size=1), cur[f][rng.integers(j, size=1)]
+    if move == 2:
+        idx = rng.integers(j, size=2)
+        return f, idx, cur[f][idx[::-1]]
+    if move == 3:
+        f = 1 + int(rng.integers(3))
+        idx = np.flatnonzero(cur[0] == rng.integers(team.i))
+    else:
+        idx = rng.choice(j, size=min(j, int(rng.integers(2, 6))), replace=False)
+    return f, idx, np.full(len(idx), rng.integers(size[f]))
+
+
+def anneal(evaluate: Budget, team: Team, start: Choice, score: float, rng: np.random.Generator, *,
+           t_start: float = 1.0, t_end: float = 0.05, moves: tuple[float, ...] = MOVES) -> tuple[float, Choice]:
+    """Simulated annealing from ``start`` (scored ``score``) until the budget is spent; the best plan seen.
+
+    The temperature falls geometrically from ``t_start`` to ``t_end`` points over the budget.
+    """
+    cur = [start[f].copy() for f in FIELDS]
+    best, best_arrays = score, [a.copy() for a in cur]
+    total = max(1, evaluate.left)
+    idle = 0
+    while evaluate.left > 0 and idle < 10_000:  # a plan with nothing to change ends the search
+        temp = t_start * (t_end / t_start) ** (1.0 - evaluate.left / total)
+        f, idx, new = _propose(cur, team, rng, moves)
+        old = cur[f][idx].copy()
+        if np.array_equal(old, new):
+            idle += 1
+            continue
+        idle = 0
+        cur[f][idx] = new
+        s = evaluate(dict(zip(FIELDS, cur)))
+        if s >= score or rng.random() < math.exp((s - score) / temp):
+            score = s
+            if s > best:
+                best, best_arrays = s, [a.copy() for a in cur]
+        else:
+            cur[f][idx] = old
+    return best, dict(zip(FIELDS, best_arrays))
+
+
+def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET) -> Plan:
+    """Simulated annealing from the best structured start; ``budget`` simulations in all (default 8000).
+
+    At most an eighth of the budget scores the structured starts (:func:`starts`); the rest anneals.
+    """
+    budget = DEFAULT_BUDGET if budget is None else int(budget)
+    if budget < 1:
+        raise ValueError(f"local_search needs a budget of at least 1 simulation, got {budget}")
+    rng = np.random.default_rng(seed)
+    compiled = scenario.compile(context)
+    team = Team(compiled, scenario.route_planner)
+    evaluate = Budget(scenario, compiled, budget)
+    seen: set[bytes] = set()
+    best, best_choice = -math.inf, None
+    for choice in starts(team):
+        key = b"".join(choice[f].tobytes() for f in FIELDS)
+        if key in seen:
+            continue
+        if len(seen) >= max(1, budget // 8):
+            break
+        seen.add(key)
+        s = evaluate(choice)
+        if s > best:
+            best, best_choice = s, choice
+    assert best_choice is not None
+    best, choice = anneal(evaluate, team, best_choice, best, rng)
+    return scenario.plan_from_indices(context, choice)
