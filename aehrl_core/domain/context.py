@@ -81,6 +81,8 @@ class Context(StrictModel):
         w, h = self.area
         if not (w > 0 and h > 0):
             raise LocatedValueError(("area",), f"must be two positive lengths, got {list(self.area)}")
+        if not self.humans:
+            raise LocatedValueError(("humans",), "at least one human is needed")
         if not self.robots:
             raise LocatedValueError(("robots",), "at least one robot is needed")
         if not self.tasks:
