@@ -14,7 +14,8 @@ from collections.abc import Sequence
 from aehrl_core.errors import AehrlError
 
 #: command modules, in the order ``aehrl --help`` lists them
-COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn", "aehrl_core.cli.experiment")
+COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn", "aehrl_core.cli.experiment",
+                   "aehrl_core.cli.pictures")
 
 
 class _Parser(argparse.ArgumentParser):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 
 from aehrl_core.errors import AehrlError
@@ -78,10 +79,17 @@ def cmd_ui(args: argparse.Namespace) -> int:
         raise AehrlError(f"{uri} is a server already: open it in a browser")
     proc, url = start_server(uri, port=args.port)
     print(f"MLflow UI for {uri} at {url}  (experiment 'aehrl'; Ctrl-C stops it)", flush=True)
+    # the server has its own session: SIGTERM must stop it too, not leave it running without us
+    previous = signal.signal(signal.SIGTERM, _interrupt)
     try:
         proc.wait()
     except KeyboardInterrupt:
         pass
     finally:
         stop_server(proc)
+        signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt

@@ -1,9 +1,17 @@
-"""Pictures. Each function returns the data it drew, so tests check data, not pixels."""
+"""Pictures: training curve, mission timeline and map, HCA attention heat map, comparison bar chart.
+
+Each picture function returns a :class:`Picture` holding exactly the data it drew, so tests check
+data, not pixels. matplotlib is imported lazily with the Agg backend (no display needed).
+"""
 
 from __future__ import annotations
 
+import re
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from aehrl_core.errors import AehrlError
 
 
 def _pyplot():
@@ -39,3 +47,284 @@ def training_curve(history: list[dict[str, Any]], path: str | Path, *, title: st
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+@dataclass(frozen=True)
+class Picture:
+    """A written figure and exactly what it shows (lanes, bars, routes, matrix, ...)."""
+
+    path: Path
+    data: dict[str, Any]
+
+
+def _save(fig, path: str | Path) -> Path:
+    plt = _pyplot()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
+# --------------------------------------------------------------------------- timeline
+
+#: bar colours by activity, robots and humans
+ACTIVITY_COLOURS = {"travel": "#6baed6", "wait": "#fdd0a2", "capture": "#31a354", "return": "#bdd7e7",
+                    "idle": "#f0f0f0", "nav": "#3182bd", "classify": "#e6550d"}
+_EPS = 1e-9
+
+
+def _interval(result, human: str, task: str, activity: str):
+    return next((iv for iv in result.humans.get(human, []) if iv.task == task and iv.activity == activity), None)
+
+
+def _robot_bars(context, result) -> list[tuple[str, float, float, str, str]]:
+    """Per robot, in visiting order: wait for a co-driver, travel, wait for a co-capturer, capture; return; idle."""
+    bars = []
+    horizon = result.makespan
+    for robot in context.robots:
+        visits = sorted(((rec.arrive, tid, rec) for tid, rec in result.tasks.items() if rec.robot == robot.id))
+        t = 0.0
+        for _, tid, rec in visits:
+            leg_start = t
+            if rec.nav != "auto" and (iv := _interval(result, rec.nav, tid, "nav")) is not None:
+                leg_start = iv.start
+                if leg_start - t > _EPS:
+                    bars.append((robot.id, t, leg_start, "wait", f"for {rec.nav}"))
+            bars.append((robot.id, leg_start, rec.arrive, "travel",
+                         tid if rec.nav == "auto" else f"{tid} {rec.nav}"))
+            cap_start = rec.arrive
+            if rec.capture != "auto" and (iv := _interval(result, rec.capture, tid, "capture")) is not None:
+                cap_start = iv.start
+                if cap_start - rec.arrive > _EPS:
+                    bars.append((robot.id, rec.arrive, cap_start, "wait", f"for {rec.capture}"))
+            bars.append((robot.id, cap_start, rec.capture_end, "capture",
+                         tid if rec.capture == "auto" else f"{tid} {rec.capture}"))
+            t = rec.capture_end
+        back = result.robots.get(robot.id, t)
+        if visits and back - t > _EPS:
+            bars.append((robot.id, t, back, "return", "base"))
+        if horizon - max(back, t) > _EPS:
+            bars.append((robot.id, max(back, t), horizon, "idle", ""))
+    return bars
+
+
+def _p_label(task: str, rec) -> str:
+    text = f"{task} {rec.p:.2f}".replace(" 0.", " .") + f"/{rec.points:g}"
+    return text if rec.scored else text + " late"
+
+
+def _human_bars(context, result) -> list[tuple[str, float, float, str, str]]:
+    """Per human: its busy intervals (co-driving, co-capturing, classifying) and the idle gaps between them."""
+    bars = []
+    horizon = result.makespan
+    for human in context.humans:
+        t = 0.0
+        for iv in result.humans.get(human.id, []):
+            if iv.start - t > _EPS:
+                bars.append((human.id, t, iv.start, "idle", ""))
+            if iv.activity == "classify":
+                label = _p_label(iv.task, result.tasks[iv.task])
+            else:
+                label = f"{iv.robot}>{iv.task}" if iv.activity == "nav" else f"{iv.robot} {iv.task}"
+            bars.append((human.id, iv.start, iv.end, iv.activity, label))
+            t = max(t, iv.end)
+        if horizon - t > _EPS:
+            bars.append((human.id, t, horizon, "idle", ""))
+    return bars
+
+
+def timeline(context, result, path: str | Path, *, title: str = "") -> Picture:
+    """Gantt chart of a simulated plan: one lane per robot, then one per human, bars coloured by activity.
+
+    Robot activities come from the task records (a leg leaves at the previous ``capture_end``, or 0),
+    human ones are the busy intervals; each classification bar reads ``task P/points`` (``T3 .62/25``).
+    """
+    plt = _pyplot()
+    from matplotlib.patches import Patch
+
+    bars = _robot_bars(context, result) + _human_bars(context, result)
+    lanes = [r.id for r in context.robots] + [h.id for h in context.humans]
+    row = {lane: n for n, lane in enumerate(lanes)}
+    fig, ax = plt.subplots(figsize=(12, 1.2 + 0.45 * len(lanes)))
+    small = 7 if len(result.tasks) <= 12 else 5
+    # classification bars always carry their label; the others only where it fits inside the bar
+    px_per_s = 0.85 * 12 * 110 / max(result.makespan, 1.0)
+    char_px = 0.6 * small * 110 / 72
+    bars = [(lane, s, e, a, lab if a == "classify" or (e - s) * px_per_s >= len(lab) * char_px else "")
+            for lane, s, e, a, lab in bars]
+    for lane, start, end, activity, label in bars:
+        y = len(lanes) - 1 - row[lane]
+        ax.barh(y, end - start, left=start, height=0.7, color=ACTIVITY_COLOURS.get(activity, "#969696"),
+                edgecolor="#636363" if activity != "idle" else "none", lw=0.4)
+        if label:
+            ax.text((start + end) / 2, y, label, ha="center", va="center", fontsize=small, clip_on=True)
+    ax.set_yticks(range(len(lanes)), list(reversed(lanes)))
+    ax.axhline(len(lanes) - len(context.robots) - 0.5, color="#636363", lw=0.8)
+    ax.set_xlim(0, max(result.makespan, 1.0))
+    ax.set_xlabel("time (s)")
+    ax.set_title(title or f"expected score {result.expected:.1f}, makespan {result.makespan:.0f} s")
+    used = [a for a in ACTIVITY_COLOURS if any(b[3] == a for b in bars)]
+    ax.legend(handles=[Patch(color=ACTIVITY_COLOURS[a], label=a) for a in used], loc="upper center",
+              bbox_to_anchor=(0.5, -0.12 if len(lanes) > 4 else -0.25), ncol=len(used), fontsize=8, frameon=False)
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"lanes": lanes, "bars": bars})
+
+
+# --------------------------------------------------------------------------- map
+
+DIFFICULTY_MARKERS = {"easy": "o", "medium": "s", "hard": "^"}
+
+
+def _routes(context, result) -> dict[str, list[str]]:
+    """Each robot's tasks in visiting order (by arrival time); robots without tasks get ``[]``."""
+    return {r.id: [tid for _, tid in sorted((rec.arrive, tid) for tid, rec in result.tasks.items()
+                                            if rec.robot == r.id)] for r in context.robots}
+
+
+def mission_map(context, result, path: str | Path, *, title: str = "") -> Picture:
+    """The area: POIs (marker by difficulty, colour by who classified them), the base, each robot's route."""
+    plt = _pyplot()
+    from matplotlib.lines import Line2D
+
+    routes = _routes(context, result)
+    classified_by = {tid: rec.detect for tid, rec in result.tasks.items()}
+    where = {t.id: (t.x, t.y) for t in context.tasks}
+    base = tuple(context.base)
+    cmap = plt.get_cmap("tab10")
+    who = {h.id: cmap(n % 10) for n, h in enumerate(context.humans)} | {"onboard": (0.55, 0.55, 0.55, 1.0)}
+    fig, ax = plt.subplots(figsize=(7.5, 7))
+    rcmap = plt.get_cmap("Set2")
+    for n, robot in enumerate(context.robots):
+        if not routes[robot.id]:
+            continue
+        xs, ys = zip(*([base] + [where[t] for t in routes[robot.id]] + [base]))
+        ax.plot(xs, ys, "--" if robot.type == "uav" else "-", color=rcmap(n % 8), lw=1.3, alpha=0.9,
+                label=f"{robot.id} ({robot.type})", zorder=1)
+    size = 60 if len(context.tasks) <= 60 else 30
+    for task in context.tasks:
+        ax.scatter(task.x, task.y, marker=DIFFICULTY_MARKERS[task.difficulty], s=size,
+                   color=who.get(classified_by.get(task.id), "white"), edgecolor="black", lw=0.6, zorder=3)
+        ax.annotate(f"{task.id}:{classified_by.get(task.id, '?')}", (task.x, task.y), xytext=(4, 4),
+                    textcoords="offset points", fontsize=6 if len(context.tasks) > 20 else 8, zorder=4)
+    ax.scatter(*base, marker="*", s=260, color="gold", edgecolor="black", zorder=5)
+    ax.set_xlim(0, context.area[0])
+    ax.set_ylim(0, context.area[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title or f"routes and classifiers, expected score {result.expected:.1f}")
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [Line2D([], [], ls="", marker="*", ms=12, color="gold", mec="black", label="base")]
+    handles += [Line2D([], [], ls="", marker=m, color="white", mec="black", label=d)
+                for d, m in DIFFICULTY_MARKERS.items()]
+    handles += [Line2D([], [], ls="", marker="o", color=c, mec="black",
+                       label="onboard detector" if k == "onboard" else f"classified by {k}")
+                for k, c in who.items() if k in classified_by.values()]
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"routes": routes, "classified_by": classified_by})
+
+
+# --------------------------------------------------------------------------- attention
+
+ATTRIBUTES = ("humans", "robots", "tasks")
+
+
+def attention_map(context, attention: dict[str, dict[str, Any]], option: str, path: str | Path, *,
+                  attribute: str = "humans", head: int | str = "mean") -> Picture:
+    """The HCA heat map of one option (the paper's Fig. 5): rows = ``attribute``'s entities, columns = fused tokens.
+
+    Shapes: attention[option][attribute] (H, n_a, F) -> matrix (n_a, F), F = humans + robots + tasks.
+    ``head`` is ``"mean"`` (over heads) or a head index.
+    """
+    if option not in attention:
+        have = ", ".join(attention) or "none"
+        raise AehrlError(f"option '{option}' has no attention weights (its encoder is not attention-based or it "
+                         f"does not exist); options with attention: {have}")
+    if attribute not in attention[option]:
+        raise AehrlError(f"attribute '{attribute}' has no attention in option '{option}' "
+                         f"(known: {', '.join(attention[option])})")
+    weights = attention[option][attribute].detach().cpu().double()
+    ids = {"humans": [h.id for h in context.humans], "robots": [r.id for r in context.robots],
+           "tasks": [t.id for t in context.tasks]}
+    rows = ids[attribute]
+    cols = ids["humans"] + ids["robots"] + ids["tasks"]
+    if weights.dim() != 3 or tuple(weights.shape[1:]) != (len(rows), len(cols)):
+        raise AehrlError(f"attention of '{option}'/{attribute} has shape {tuple(weights.shape)}, expected "
+                         f"(heads, {len(rows)}, {len(cols)}) for this context: made for another context?")
+    heads = weights.shape[0]
+    if head == "mean":
+        matrix, which = weights.mean(0), f"mean of {heads} heads"
+    else:
+        if isinstance(head, str) and not head.lstrip("-").isdigit():
+            raise AehrlError(f"head '{head}': use 'mean' or a head index 0..{heads - 1}")
+        index = int(head)
+        if not 0 <= index < heads:
+            raise AehrlError(f"head {index} does not exist: option '{option}' has {heads} heads (0..{heads - 1})")
+        matrix, which = weights[index], f"head {index}"
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(min(18, 2.5 + 0.2 * len(cols)), min(14, 1.8 + 0.3 * len(rows))))
+    image = ax.imshow(matrix.numpy(), aspect="auto", cmap="viridis")
+    for edge in (len(ids["humans"]), len(ids["humans"]) + len(ids["robots"])):
+        ax.axvline(edge - 0.5, color="white", lw=1.2)
+    font = 8 if len(cols) <= 30 else 5
+    ax.set_xticks(range(len(cols)), cols, rotation=90, fontsize=font)
+    ax.set_yticks(range(len(rows)), rows, fontsize=8 if len(rows) <= 30 else 5)
+    ax.set_xlabel("fused tokens (humans, robots, tasks)")
+    ax.set_title(f"option '{option}': attention of {attribute} ({which})")
+    fig.colorbar(image, ax=ax, fraction=0.03, pad=0.01)
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"rows": rows, "cols": cols, "matrix": matrix.tolist()})
+
+
+# --------------------------------------------------------------------------- comparison
+
+FAMILY_COLOURS = {"AeHRL": "#d62728", "AtHRL": "#ff7f0e", "HRL": "#2ca02c", "AtRL": "#1f77b4", "RA": "#7f7f7f",
+                  "other": "#9467bd"}
+_FAMILY_OF = re.compile(r"^(AeHRL|AtHRL|HRL|AtRL|RA)(?![A-Za-z])")
+
+
+def family(label: str) -> str:
+    """AeHRL, AtHRL, HRL, AtRL, RA or other, from a contender's label (``AeHRL4 best-of-8`` is AeHRL)."""
+    m = _FAMILY_OF.match(label)
+    return m.group(1) if m else "other"
+
+
+def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str = "") -> Picture:
+    """The paper's Fig. 4: APS per model with its standard deviation; AeHRL bars carry their stars vs RA and AtRL.
+
+    ``rows`` come from :func:`aehrl_core.evaluate.compare.comparison_rows`.
+    """
+    plt = _pyplot()
+    from matplotlib.patches import Patch
+
+    labels = [r["model"] for r in rows]
+    heights = [float(r["aps"]) for r in rows]
+    errors = [float(r["aps_std"]) for r in rows]
+    annotations = {}
+    for r in rows:
+        marks = [f"vs {other} {r['tests'][other]['stars'] or 'n.s.'}" for other in ("RA", "AtRL")
+                 if other in r.get("tests", {})]
+        if family(r["model"]) == "AeHRL" and marks:
+            annotations[r["model"]] = "\n".join(marks)
+    families = [family(label) for label in labels]
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.9 * len(rows) + 2), 4.5))
+    xs = range(len(rows))
+    ax.bar(xs, heights, yerr=errors, capsize=4, color=[FAMILY_COLOURS[f] for f in families], edgecolor="black",
+           lw=0.5)
+    for x, (label, h, e) in enumerate(zip(labels, heights, errors)):
+        if label in annotations:
+            ax.text(x, h + e if h >= 0 else h - e, annotations[label], ha="center",
+                    va="bottom" if h >= 0 else "top", fontsize=8)
+    ax.axhline(0, color="black", lw=0.6)
+    ax.set_xticks(list(xs), labels, rotation=30, ha="right")
+    ax.set_ylabel("APS (mean expected score)")
+    ax.set_title(title)
+    ax.margins(y=0.15)
+    present = [f for f in FAMILY_COLOURS if f in families]
+    ax.legend(handles=[Patch(color=FAMILY_COLOURS[f], label=f) for f in present], fontsize=8, frameon=False)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"labels": labels, "heights": heights, "errors": errors,
+                                      "annotations": annotations})

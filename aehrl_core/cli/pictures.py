@@ -1,0 +1,86 @@
+"""``aehrl plot``: pictures of one mission (timeline, map) and of a trained model's attention."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from aehrl_core.errors import AehrlError
+
+#: what ``--out`` may end with (matplotlib writes them without extra dependencies)
+FORMATS = (".png", ".svg", ".pdf")
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    plot = sub.add_parser("plot", help="draw a plan's timeline or map, or a trained model's attention")
+    figures = plot.add_subparsers(dest="figure", required=True, metavar="FIGURE", parser_class=type(plot))
+
+    for name, text in (("timeline", "Gantt chart of the simulated plan: robots and humans over time"),
+                       ("map", "the area: POIs, base, each robot's route, who classified each POI")):
+        p = figures.add_parser(name, help=text)
+        p.add_argument("context", metavar="CONTEXT")
+        p.add_argument("plan", metavar="PLAN")
+        p.add_argument("--out", required=True, metavar="FILE.png")
+        p.add_argument("--scenario", help="scenario (human model, deadline, fidelity); default: surveillance")
+        p.add_argument("--title", default="")
+        p.set_defaults(handler=cmd_mission, draw=name)
+
+    p = figures.add_parser("attention", help="HCA attention heat map of one option (the paper's Fig. 5)")
+    p.add_argument("checkpoint", metavar="CHECKPOINT", help="directory written by aehrl train")
+    p.add_argument("context", metavar="CONTEXT")
+    p.add_argument("--option", required=True, metavar="N", help="option index (0-based) or name")
+    p.add_argument("--attribute", choices=("humans", "robots", "tasks"), default="humans",
+                   help="rows of the map (default: humans)")
+    p.add_argument("--head", default="mean", help="'mean' over heads (default) or a head index")
+    p.add_argument("--out", required=True, metavar="FILE.png")
+    p.set_defaults(handler=cmd_attention)
+
+
+def _out(value: str) -> Path:
+    path = Path(value)
+    if path.suffix.lower() not in FORMATS:
+        raise AehrlError(f"--out {value}: the file must end in {', '.join(FORMATS)}")
+    return path
+
+
+def cmd_mission(args: argparse.Namespace) -> int:
+    import aehrl_core as ae
+    from aehrl_core.evaluate import plots
+
+    out = _out(args.out)
+    scenario = ae.load_scenario(args.scenario)
+    context = ae.load_context(args.context, scenario=scenario)
+    result = ae.simulate(context, args.plan, scenario=scenario)
+    draw = plots.timeline if args.draw == "timeline" else plots.mission_map
+    picture = draw(context, result, out, title=args.title)
+    print(f"wrote {picture.path}")
+    return 0
+
+
+def resolve_option(value: str, names: list[str]) -> str:
+    """An option given by 0-based index or by name -> its name."""
+    if value.isdigit():
+        index = int(value)
+        if index >= len(names):
+            raise AehrlError(f"option {index} does not exist: the model has {len(names)} options "
+                             f"(0..{len(names) - 1}: {', '.join(names)})")
+        return names[index]
+    if value in names:
+        return value
+    from aehrl_core.plugins import nearest
+
+    raise AehrlError(f"unknown option '{value}'{nearest(value, names)} (options: {', '.join(names)})")
+
+
+def cmd_attention(args: argparse.Namespace) -> int:
+    import aehrl_core as ae
+    from aehrl_core.evaluate import plots
+
+    out = _out(args.out)
+    policy = ae.load_policy(args.checkpoint)
+    option = resolve_option(args.option, policy.policy.option_names)
+    context = ae.load_context(args.context, scenario=policy.scenario)
+    attention = policy.attention(context)
+    picture = plots.attention_map(context, attention, option, out, attribute=args.attribute, head=args.head)
+    print(f"wrote {picture.path}")
+    return 0
