@@ -150,17 +150,20 @@ def start_server(backend_uri: str | None = None, *, host: str = "127.0.0.1", por
     proc = subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
     url = f"http://{host}:{port}"
     deadline = time.time() + wait_s
-    while time.time() < deadline:
-        if proc.poll() is not None:
-            raise AehrlError(f"mlflow server exited with status {proc.returncode} (backend {backend})")
-        try:
-            with urllib.request.urlopen(f"{url}/health", timeout=2) as reply:
-                if reply.status == 200:
-                    return proc, url
-        except OSError:
-            time.sleep(0.5)
-    stop_server(proc)
-    raise AehrlError(f"mlflow server did not answer on {url} within {wait_s:.0f} s")
+    try:
+        while time.time() < deadline:
+            if proc.poll() is not None:
+                raise AehrlError(f"mlflow server exited with status {proc.returncode} (backend {backend})")
+            try:
+                with urllib.request.urlopen(f"{url}/health", timeout=2) as reply:
+                    if reply.status == 200:
+                        return proc, url
+            except OSError:
+                time.sleep(0.5)
+        raise AehrlError(f"mlflow server did not answer on {url} within {wait_s:.0f} s")
+    except BaseException:  # an error or Ctrl-C while waiting: leave no server behind
+        stop_server(proc)
+        raise
 
 
 def stop_server(proc) -> None:
