@@ -27,26 +27,37 @@ class EmbeddingConfig(StrictModel):
     """The per-option recurrent embedding: per-attribute Linear + LeakyReLU, then an LSTM of ``d`` units."""
 
     type: Literal["recurrent"] = "recurrent"
-    d: int = Field(32, ge=2, le=1024)  #: feature width of every token (the paper's Fig. 5 uses 10)
+    d: int = Field(32, ge=2, le=1024,
+                   description="feature width of every token (the paper's Fig. 5 uses 10)")
 
 
 class OptionConfig(StrictModel):
-    name: Name = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$")
-    fields: list[str] = Field(min_length=1)  #: decision fields this option fills, decoded in this order
-    encoder: PartSpec  #: ``{type: hca | cross_attention | none, ...}``
-    predecessors: list[Name] = Field(default_factory=list)  #: options whose decisions form A_pre
-    policy: PartSpec = PartSpec(type="gru")  #: the intra-option policy
+    """One option: the decision fields it fills, its encoder, its predecessors and its policy."""
+
+    name: Name = Field(pattern=r"^[A-Za-z_][A-Za-z0-9_\-]*$",
+                       description="unique within the hierarchy; predecessors name options by it")
+    fields: list[str] = Field(min_length=1,
+                              description="decision fields this option fills, decoded in this order per POI")
+    encoder: PartSpec = Field(description="{type: hca | cross_attention | none, ...params}; hca needs "
+                                          "predecessors, the others take none")
+    predecessors: list[Name] = Field(default_factory=list,
+                                     description="earlier options whose decisions form the HCA's action "
+                                                 "embedding A_pre")
+    policy: PartSpec = Field(PartSpec(type="gru"),
+                             description="the intra-option policy: {type: gru, logit_clip, load_features}")
 
 
 class HierarchyConfig(StrictModel):
     """One model of the zoo: AeHRL4, HRL3, AtRL, ... (``hierarchies/*.yaml``)."""
 
-    name: str = Field(min_length=1)
+    name: str = Field(min_length=1, description="the model's name in logs and reports (AeHRL4, ...)")
     description: str = ""
-    scenario: str = "surveillance"  #: scenario type whose decision fields the options cover
+    scenario: str = Field("surveillance",
+                          description="scenario type whose decision fields the options cover, each exactly once")
     embedding: EmbeddingConfig = EmbeddingConfig()
-    options: list[OptionConfig] = Field(min_length=1)
-    trainer: PartSpec = PartSpec(type="ppo")
+    options: list[OptionConfig] = Field(min_length=1, description="executed in this order")
+    trainer: PartSpec = Field(PartSpec(type="ppo"),
+                              description="{type: ppo, ...params}; see docs/hierarchies.md for the parameters")
 
     @model_validator(mode="after")
     def _cross_checks(self, info: ValidationInfo) -> HierarchyConfig:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import re
 import typing
 from dataclasses import dataclass
 from pathlib import Path
@@ -79,6 +80,10 @@ class _SafeLoaderNoDates(yaml.SafeLoader):
 
 _SafeLoaderNoDates.add_constructor(
     "tag:yaml.org,2002:timestamp", _SafeLoaderNoDates.construct_yaml_str)
+# YAML 1.1 (PyYAML) reads ``lr: 5e-4`` as the string "5e-4" (its floats need a dot); YAML 1.2 and
+# JSON read a number. Accept exponent-only floats so a strict float field does not refuse them.
+_SafeLoaderNoDates.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"), list("-+0123456789"))
 
 
 def _check_duplicate_keys(node: yaml.Node, source: str, path: Loc = ()) -> None:

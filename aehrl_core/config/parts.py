@@ -41,6 +41,9 @@ def resolve(spec: PartSpec, registry: Registry[Any], where: tuple[str | int, ...
     except ValidationError as exc:
         err = exc.errors()[0]
         loc = tuple(err["loc"])
+        inner = (err.get("ctx") or {}).get("error")
+        if isinstance(inner, LocatedValueError):  # a cross-field rule of the part's Config names its key
+            raise LocatedValueError(where + loc + inner.loc, str(inner)) from None
         if err["type"] == "extra_forbidden":
             msg = f"unknown parameter of '{spec.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
         else:
