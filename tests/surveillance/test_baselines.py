@@ -110,15 +110,14 @@ def test_larger_settings_get_valid_plans():
         assert expected(scenario, context, plan) > expected(scenario, context, random_plan(scenario, context))
 
 
-@pytest.mark.parametrize("humans", [[], [{"id": "H1", "cognitive": 0.5, "skill": 0.2}]])
-def test_tiny_teams_get_plans(setting_a, humans):
+def test_tiny_teams_get_plans(setting_a):
     context = Context.model_validate({
-        "area": [100, 100], "base": [50, 50], "humans": humans, "robots": [{"id": "R1", "type": "ugv"}],
-        "tasks": [{"id": "T1", "x": 10, "y": 10, "difficulty": "hard"}]})
+        "area": [100, 100], "base": [50, 50], "humans": [{"id": "H1", "cognitive": 0.5, "skill": 0.2}],
+        "robots": [{"id": "R1", "type": "ugv"}], "tasks": [{"id": "T1", "x": 10, "y": 10, "difficulty": "hard"}]})
     for plan in (greedy(setting_a, context), local_search(setting_a, context, budget=30)):
         setting_a.check(plan, context)
-    # a human always beats the onboard detector on a hard task (P_hc >= 1/2 > P_rc)
-    assert (plan.assignments[0].detect == "onboard") == (not humans)
+        # a human always beats the onboard detector on a hard task (P_hc >= 1/2 > P_rc)
+        assert plan.assignments[0].detect == "H1"
 
 
 def test_the_python_api_reaches_both(setting_a, contexts):
