@@ -42,6 +42,12 @@ def _check_hierarchy(doc: Document, scenario: Any, context: Any) -> None:
     load_hierarchy(doc)
 
 
+def _check_sweep(doc: Document, scenario: Any, context: Any) -> None:
+    from aehrl_core.config.sweep import load_sweep
+
+    load_sweep(doc)
+
+
 def _keys(doc: Document) -> set[str]:
     return set(doc.data) if isinstance(doc.data, dict) else set()
 
@@ -49,6 +55,7 @@ def _keys(doc: Document) -> set[str]:
 KINDS: dict[str, tuple[Callable[[Document], bool], Checker]] = {
     "plan": (lambda d: "assignments" in _keys(d), _check_plan),
     "hierarchy": (lambda d: "options" in _keys(d), _check_hierarchy),
+    "sweep": (lambda d: "grid" in _keys(d), _check_sweep),
     "scenario": (lambda d: "type" in _keys(d), _check_scenario),
     "context": (lambda d: bool({"humans", "robots", "tasks"} & _keys(d)), _check_context),
 }

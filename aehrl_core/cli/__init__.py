@@ -15,7 +15,7 @@ from aehrl_core.errors import AehrlError
 
 #: command modules, in the order ``aehrl --help`` lists them
 COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn", "aehrl_core.cli.experiment",
-                   "aehrl_core.cli.pictures")
+                   "aehrl_core.cli.pictures", "aehrl_core.cli.sweep")
 
 
 class _Parser(argparse.ArgumentParser):

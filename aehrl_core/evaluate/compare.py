@@ -22,10 +22,17 @@ _FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
 
 
 def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
-    """Contenders per setting from evaluation reports; a label seen twice in one setting is an error."""
+    """Contenders per setting from evaluation reports; one model in several reports is pooled as seeds.
+
+    Reports of one setting must share their contexts (episodes and evaluation seed). A label found in
+    several of them (one report per seed, as ``aehrl sweep`` writes them) becomes one contender: the
+    per-context arrays concatenated, the summary recomputed, ``seeds`` counted. The same contender
+    twice (same kind, source, budget and samples: a duplicate, not a seed) is an error.
+    """
     from aehrl_core.evaluate.runner import FORMAT
 
     by_setting: dict[str, dict[str, Any]] = {}
+    seen: dict[tuple[str, str], set[tuple]] = {}
     for path in paths:
         path = Path(path)
         try:
@@ -40,11 +47,25 @@ def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
             raise AehrlError(f"{path}: evaluated on {report['episodes']} contexts with seed {report['seed']}, "
                              f"the others on {setting['episodes']} with seed {setting['seed']}: not the same contexts")
         for entry in report["contenders"]:
-            if entry["label"] in setting["contenders"]:
-                raise AehrlError(f"{path}: '{entry['label']}' appears in two reports of {report['setting']}")
-            setting["contenders"][entry["label"]] = entry
+            label = entry["label"]
+            identity = (entry["kind"], str(entry["source"]), entry.get("budget"), entry.get("samples"))
+            sources = seen.setdefault((report["setting"], label), set())
+            if identity in sources:
+                raise AehrlError(f"{path}: '{label}' ({entry['source']}) appears in two reports of {report['setting']}")
+            sources.add(identity)
+            pooled = setting["contenders"].get(label)
+            setting["contenders"][label] = {**entry, "seeds": 1} if pooled is None else _pool(pooled, entry)
         setting["sources"].append(str(path))
     return by_setting
+
+
+def _pool(pooled: dict[str, Any], entry: dict[str, Any]) -> dict[str, Any]:
+    """Another seed of a contender: its per-context values appended, the summary recomputed."""
+    from aehrl_core.evaluate.runner import summarise
+
+    per_context = {m: list(pooled["per_context"][m]) + list(entry["per_context"][m])
+                   for m in pooled["per_context"] if m in entry["per_context"]}
+    return {**pooled, "per_context": per_context, "summary": summarise(per_context), "seeds": pooled["seeds"] + 1}
 
 
 def _reference(contenders: dict[str, Any]) -> str | None:
@@ -58,8 +79,9 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     for label, entry in contenders.items():
         s = entry["summary"]
-        row = {"model": label, "aps": s["aps"], "aps_std": s["aps_std"], "normalised": s["normalised_mean"],
-               "sampled": s["sampled_mean"], "sampled_std": s["sampled_std"], "makespan": s["makespan_mean"],
+        row = {"model": label, "seeds": entry.get("seeds", 1), "aps": s["aps"], "aps_std": s["aps_std"],
+               "normalised": s["normalised_mean"], "sampled": s["sampled_mean"], "sampled_std": s["sampled_std"],
+               "makespan": s["makespan_mean"],
                "ms_per_plan": s["ms_per_plan"],
                "ratio_to_local_search": (s["aps"] / ref_aps) if ref_aps else None, "tests": {}}
         m = _FAMILY.match(label)
@@ -92,19 +114,19 @@ def _test_cell(row: dict[str, Any], other: str) -> str:
 
 def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
     tests = ["RA", "AtRL", "HRLn", "AtHRLn"]
-    head = ("| model | APS ± std | normalised | sampled ± std | makespan (s) | ms / plan | ÷ local_search | "
-            + " | ".join(f"vs {t}" for t in tests) + " |")
+    head = ("| model | seeds | APS ± std | normalised | sampled ± std | makespan (s) | ms / plan | "
+            "÷ local_search | " + " | ".join(f"vs {t}" for t in tests) + " |")
     lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; Welch two-sided t-tests of each "
              "AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001).", "",
-             head, "|" + "---|" * (7 + len(tests))]
+             head, "|" + "---|" * (8 + len(tests))]
     for row in rows:
         m = _FAMILY.match(row["model"])
         n = m.group(2) if m else ""
         cells = [_test_cell(row, t.replace("n", n) if t.endswith("n") else t) for t in tests]
         ratio = f"{row['ratio_to_local_search']:.3f}" if row["ratio_to_local_search"] is not None else ""
-        lines.append(f"| {row['model']} | {row['aps']:.1f} ± {row['aps_std']:.1f} | {row['normalised']:.3f} | "
-                     f"{row['sampled']:.1f} ± {row['sampled_std']:.1f} | {row['makespan']:.0f} | "
-                     f"{row['ms_per_plan']:.1f} | {ratio} | " + " | ".join(cells) + " |")
+        lines.append(f"| {row['model']} | {row.get('seeds', 1)} | {row['aps']:.1f} ± {row['aps_std']:.1f} | "
+                     f"{row['normalised']:.3f} | {row['sampled']:.1f} ± {row['sampled_std']:.1f} | "
+                     f"{row['makespan']:.0f} | {row['ms_per_plan']:.1f} | {ratio} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 

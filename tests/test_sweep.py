@@ -1,0 +1,296 @@
+"""``aehrl sweep``: the grid on Ray, one MLflow store written concurrently, kill-and-rerun, failing cells."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from aehrl_core.config.sweep import load_sweep, plan_cells
+from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.train import checkpoint as ck
+from helpers import AEHRL, ROOT, assert_one_line_error, run_cli
+
+SMOKE = ROOT / "experiments" / "smoke.yaml"
+DATA = ROOT / "tests" / "data" / "sweep"
+
+
+# --- the sweep file ------------------------------------------------------------------------------------
+
+def test_experiment_files_are_sweeps_and_paper_is_the_full_grid(tmp_path):
+    from aehrl_core.validate import validate_file
+
+    for path in sorted((ROOT / "experiments").glob("*.yaml")):
+        assert validate_file(path) == "sweep"
+    config, base = load_sweep(ROOT / "experiments" / "paper.yaml")
+    cells = plan_cells(config, base=base, out=tmp_path)
+    models = {"aehrl4", "aehrl3", "aehrl2", "athrl4", "athrl3", "athrl2", "hrl4", "hrl3", "hrl2", "atrl"}
+    assert {c.id.split("-")[0] for c in cells if c.kind == "train"} == models
+    assert {c.setting for c in cells} == {"setting_a", "setting_b", "setting_c"}
+    assert len(config.grid.seeds) >= 2 and config.evaluation.episodes == 500
+    assert sorted(c.id for c in cells if c.kind == "baseline") == sorted(
+        f"{b}-{s}" for b in ("random", "greedy", "local_search@8000") for s in ("setting_a", "setting_b", "setting_c"))
+    assert len(cells) == 10 * 3 * len(config.grid.seeds) + 9
+    assert all(c.trainer["workers"] == 0 and c.trainer["threads"] == 1 for c in cells if c.kind == "train")
+    assert len({c.out for c in cells}) == len(cells)  # every cell has its own fixed folder
+
+
+GOOD = """name: s
+grid:
+  hierarchies: [hrl2]
+  scenarios: [setting_a]
+  seeds: [0]
+evaluation: {episodes: 5, baselines: [random]}
+"""
+
+
+@pytest.mark.parametrize("old, new, where, message", [
+    ("evaluation:", "retry: 2\nevaluation:", "6:1 retry", "did you mean 'retries'?"),
+    ("seeds: [0]", "seeds: [0, 1, 0]", "5:17 grid.seeds[2]", "listed twice"),
+    ("[hrl2]", "[hrl2, aehrl5]", "3:23 grid.hierarchies[1]", "did you mean 'aehrl4'?"),
+    ("[setting_a]", "[setting_q]", "4:15 grid.scenarios[0]", "no scenario file"),
+    ("[random]", "[random, local_serch@10]", "6:47 evaluation.baselines[1]", "local_search"),
+    ("evaluation:", "trainer: {workers: 2}\nevaluation:", "6:20 trainer.workers", "workers must be 0"),
+    ("evaluation:", "trainer: {lr: -1}\nevaluation:", "6:15 trainer.lr", "greater than 0"),
+    ("{episodes: 5,", "{episodes: 1,", "6:24 evaluation.episodes", "greater than or equal to 2"),
+])
+def test_bad_sweep_files_point_at_the_line(tmp_path, old, new, where, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(GOOD.replace(old, new))
+    with pytest.raises(ConfigError) as err:
+        load_sweep(path)
+    assert f"{path}:{where}" in str(err.value) and message in str(err.value)
+
+
+def test_sweep_command_errors_in_one_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text(GOOD.replace("seeds: [0]", "seeds: [-1]"))
+    assert_one_line_error(run_cli("sweep", path), f"{path}:5:11 grid.seeds[0]")
+    fake = tmp_path / "no_ray" / "ray"  # ray that cannot be imported: the extra is not installed
+    fake.mkdir(parents=True)
+    (fake / "__init__.py").write_text("raise ImportError('No module named ray')\n")
+    assert_one_line_error(run_cli("sweep", SMOKE, env={"PYTHONPATH": str(fake.parent)}),
+                          "Ray", "pip install -e '.[ray]'")
+
+
+# --- comparison: several seeds of one model are pooled ---------------------------------------------------
+
+def _report(path, contenders, episodes=3, seed=0):
+    path.write_text(json.dumps({"format": "aehrl-evaluation/1", "setting": "setting_a", "seed": seed,
+                                "episodes": episodes, "contenders": contenders}))
+    return path
+
+
+def _contender(label, source, expected, kind="learned"):
+    per_context = {m: list(expected) for m in ("expected", "normalised", "sampled", "makespan", "seconds")}
+    from aehrl_core.evaluate.runner import summarise
+
+    return {"label": label, "kind": kind, "source": source, "budget": None, "samples": 1,
+            "summary": summarise(per_context), "per_context": per_context}
+
+
+def test_compare_pools_seeds_of_one_model(tmp_path):
+    from aehrl_core.evaluate.compare import compare, load_reports
+
+    paths = [_report(tmp_path / "s0.json", [_contender("AeHRL2", "cells/s0", [1, 2, 3])]),
+             _report(tmp_path / "s1.json", [_contender("AeHRL2", "cells/s1", [4, 5, 6])]),
+             _report(tmp_path / "ra.json", [_contender("RA", "random", [0, 1, 0], kind="baseline")])]
+    pooled = load_reports(paths)["setting_a"]["contenders"]
+    assert pooled["AeHRL2"]["seeds"] == 2 and pooled["RA"]["seeds"] == 1
+    assert pooled["AeHRL2"]["per_context"]["expected"] == [1, 2, 3, 4, 5, 6]
+    assert pooled["AeHRL2"]["summary"]["aps"] == pytest.approx(3.5)
+    md = compare(paths, tmp_path / "out")["setting_a"]["markdown"]
+    assert "| model | seeds |" in md and "| AeHRL2 | 2 | 3.5" in md and "| RA | 1 |" in md
+    with pytest.raises(AehrlError, match="appears in two reports"):  # the same report twice is no second seed
+        load_reports([paths[0], paths[0]])
+    with pytest.raises(AehrlError, match="not the same contexts"):
+        load_reports([paths[0], _report(tmp_path / "n5.json", [_contender("AeHRL2", "x", [1] * 5)], episodes=5)])
+
+
+# --- on Ray ----------------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def empty_store(tmp_path_factory):
+    """An empty MLflow SQLite store, its schema made once (MLflow's migrations take ~20 s here)."""
+    from mlflow.tracking import MlflowClient
+
+    path = tmp_path_factory.mktemp("store") / "mlflow.db"
+    MlflowClient(f"sqlite:///{path}").search_experiments()
+    return path
+
+
+def _store(empty_store, folder: Path) -> str:
+    shutil.copy(empty_store, folder / "mlflow.db")
+    return f"sqlite:///{folder / 'mlflow.db'}"
+
+
+def _runs(uri, sweep_name, kind):
+    """The runs of one kind in the store, of one sweep (tagged), or all of them (``sweep_name=None``)."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    experiment = client.get_experiment_by_name("aehrl")
+    which = f"tags.`aehrl.sweep` = '{sweep_name}' and " if sweep_name else ""
+    return client.search_runs([experiment.experiment_id], which + f"tags.`aehrl.kind` = '{kind}'")
+
+
+def _steps(uri, run_id, key="train/score_mean"):
+    from mlflow.tracking import MlflowClient
+
+    return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+def _descendants(root: int) -> set[int]:
+    from aehrl_core.guard import _processes
+
+    table, out, todo = _processes(), set(), [root]
+    while todo:
+        pid = todo.pop()
+        kids = [p for p, (ppid, _, _) in table.items() if ppid == pid]
+        out.update(kids)
+        todo.extend(kids)
+    return out
+
+
+def _alive(pids: set[int]) -> set[int]:
+    from aehrl_core.guard import _processes
+
+    table = _processes()
+    return {p for p in pids if p in table and table[p][2] != "Z"}
+
+
+def test_a_cell_logs_the_iterations_a_stop_kept_from_mlflow(tmp_path, empty_store):
+    from aehrl_core.sweep import _complete_history
+    from aehrl_core.tracking import Tracker
+
+    uri = _store(empty_store, tmp_path)
+    tracker = Tracker(uri)
+    tracker.start("t", {"aehrl.kind": "train"})
+    rows = [{"iteration": n, "train/score_mean": 10.0 * n, "losses/policy": -n} for n in range(4)]
+    tracker.log_metrics([(r["iteration"], {k: v for k, v in r.items() if k != "iteration"}) for r in rows
+                         if r["iteration"] != 2])  # iteration 2 was checkpointed, then the run stopped
+    (tmp_path / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    _complete_history(tracker, tmp_path)
+    _complete_history(tracker, tmp_path)  # idempotent
+    for key in ("train/score_mean", "losses/policy"):
+        assert _steps(uri, tracker.run_id, key) == [0, 1, 2, 3]
+
+
+def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request):
+    from aehrl_core.sweep import sweep
+
+    uri = _store(empty_store, tmp_path)
+    out = tmp_path / "sweeps" / "kill"
+    short, long = out / "cells" / "hrl2-setting_a-s0", out / "cells" / "atrl-setting_a-s0"
+    args = [*AEHRL, "sweep", str(DATA / "kill.yaml"), "--tracking-uri", uri, "--max-concurrent", "2"]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    driver = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 240
+    while time.time() < deadline:  # one cell finished, the other trained past its first checkpoint
+        if ((out / "reports" / "setting_a" / f"{short.name}.json").exists()
+                and (long / "model" / "checkpoint.pt").exists() and not (long / "trained.json").exists()):
+            break
+        if driver.poll() is not None:
+            pytest.fail(f"the sweep ended before it could be interrupted: {driver.communicate()}")
+        time.sleep(0.2)
+    else:
+        driver.kill()
+        pytest.fail(f"no finished cell in time: {driver.communicate()}")
+    started = _descendants(driver.pid)  # Ray's processes, its workers, the MLflow server, the guard
+    assert started
+    driver.send_signal(signal.SIGKILL)
+    driver.communicate(timeout=60)
+    deadline = time.time() + 60
+    while _alive(started) and time.time() < deadline:
+        time.sleep(0.5)
+    assert not _alive(started), [Path(f"/proc/{p}/cmdline").read_text()[:100] for p in _alive(started)]
+
+    finished = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")}
+    assert list(finished) == [short.name]
+    trained = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "train")}
+    interrupted_run = ck.load_meta(long / "model")["tracking"]["run_id"]
+    assert 2 <= len(_steps(uri, interrupted_run)) < 30  # logged up to its last checkpoint, no further
+
+    request.getfixturevalue("local_ray")  # re-run the same sweep, store and folder (here, on the tests' Ray)
+    rerun = sweep(DATA / "kill.yaml", tracking_uri=uri, out=out, progress=False)
+    assert not rerun.failed
+    summary = json.loads((out / "sweep.json").read_text())["cells"]
+    assert summary[short.name]["status"] == "done before" and summary[long.name]["status"] == "finished"
+    assert {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")
+            if r.data.tags["aehrl.cell"] == short.name} == finished  # not evaluated again
+    trains = _runs(uri, "kill", "train")
+    assert sorted(r.data.tags["aehrl.cell"] for r in trains) == sorted([short.name, long.name])
+    assert len(_runs(uri, None, "train")) == 2  # no second training run anywhere in the store
+    by_cell = {r.data.tags["aehrl.cell"]: r for r in trains}
+    assert by_cell[short.name].info.run_id == trained[short.name]
+    assert by_cell[long.name].info.run_id == interrupted_run  # resumed from its checkpoint, the same run
+    assert all(r.info.status == "FINISHED" for r in trains)
+    assert _steps(uri, interrupted_run) == list(range(30))  # every iteration logged exactly once
+    report = (out / "compare" / "setting_a" / "comparison.md").read_text()
+    assert "| HRL2 | 1 |" in report and "| AtRL | 1 |" in report
+
+
+@pytest.fixture(scope="module")
+def served_store(empty_store, tmp_path_factory):
+    """``(sqlite URI, server URL)``: one SQLite store behind one tracking server, as a sweep sets it up,
+    shared by the in-process sweeps (each sweep starting its own costs ~20 s here; the kill test does)."""
+    from aehrl_core.tracking import Tracker, start_server, stop_server
+
+    folder = tmp_path_factory.mktemp("served")
+    uri = _store(empty_store, folder)
+    Tracker(uri)  # the experiment, made by a direct client as the sweep does
+    server, url = start_server(uri, log=folder / "server.log")
+    yield uri, url
+    stop_server(server)
+
+
+def test_smoke_sweep_writes_every_run_once_to_one_sqlite_store(tmp_path, served_store, local_ray):
+    from aehrl_core.sweep import sweep
+
+    uri, url = served_store
+    result = sweep(SMOKE, tracking_uri=url, out=tmp_path / "out", progress=False)
+    assert not result.failed, result.failed
+    train_cells = [f"{m}-setting_a-s{s}" for m in ("hrl2", "atrl") for s in (0, 1)]
+    trains = _runs(uri, "smoke", "train")
+    assert sorted(r.data.tags["aehrl.cell"] for r in trains) == sorted(train_cells)  # one each, no duplicate
+    for run in trains:
+        assert run.info.status == "FINISHED"
+        assert _steps(uri, run.info.run_id) == [0, 1, 2, 3]  # no lost (or doubled) metrics
+    evaluations = _runs(uri, "smoke", "evaluation")
+    assert sorted(r.data.tags["aehrl.cell"] for r in evaluations) == sorted(
+        train_cells + ["random-setting_a", "greedy-setting_a"])
+    assert all(r.info.status == "FINISHED" and "eval/aps" in r.data.metrics for r in evaluations)
+    report = (tmp_path / "out" / "compare" / "setting_a" / "comparison.md").read_text()
+    for row in ("| HRL2 | 2 |", "| AtRL | 2 |", "| RA | 1 |", "| greedy | 1 |"):
+        assert row in report
+
+
+def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, served_store, local_ray):
+    from aehrl_core.sweep import sweep
+
+    uri, url = served_store
+    result = sweep(DATA / "broken-sweep.yaml", tracking_uri=url, out=tmp_path / "out", progress=False)
+    broken, good = result.cells["broken-setting_a-s0"], result.cells["hrl2-setting_a-s0"]
+    assert broken.status == "failed" and good.status == "finished"
+    assert f"{DATA / 'broken.yaml'}:7:21 options[0].encoder.type: unknown encoder 'transformer_xl'" in broken.error
+    trace = (tmp_path / "out" / "cells" / broken.cell / "error.txt").read_text()  # the whole remote traceback
+    assert "in load_hierarchy" in trace and "\x1b[" not in trace
+    assert [r.data.tags["aehrl.cell"] for r in _runs(uri, "broken", "evaluation")] == [good.cell]
+    assert "| HRL2 | 1 |" in (tmp_path / "out" / "compare" / "setting_a" / "comparison.md").read_text()
+    summary = json.loads((tmp_path / "out" / "sweep.json").read_text())
+    assert summary["cells"][broken.cell]["error"] == broken.error
