@@ -126,25 +126,9 @@ def _train_cell(cell: Cell, scenario, tracking_uri: str, tags: dict[str, str], p
         result = train(hierarchy, scenario, seed=cell.seed, out=model, **common)
     tracker = Tracker(tracking_uri)
     tracker.run_id = result.run_id
-    _complete_history(tracker, model)
     tracker.set_tags(tags)
     trained.write_text(json.dumps({"run_id": result.run_id, "iterations": result.iterations}) + "\n")
     return result.run_id
-
-
-def _complete_history(tracker, model: Path) -> None:
-    """Log the iterations a stop lost between ``checkpoint.pt`` and MLflow, from the run's metrics.jsonl.
-
-    ``train`` writes its checkpoint before it logs the iterations since the last one, so a stop in
-    between (SIGKILL, or a tracking server gone first) resumes past iterations MLflow never saw.
-    The folder's history is complete; only the steps MLflow lacks are logged (no step twice).
-    """
-    logged = {m.step for m in tracker.client.get_metric_history(tracker.run_id, "train/score_mean")}
-    rows = [json.loads(line) for line in (model / "metrics.jsonl").read_text().splitlines() if line.strip()]
-    missing = [(row["iteration"], {k: v for k, v in row.items() if k != "iteration"}) for row in rows
-               if row["iteration"] not in logged]
-    if missing:
-        tracker.log_metrics(missing)
 
 
 def _discard(model: Path, out: Path, tracking_uri: str) -> None:

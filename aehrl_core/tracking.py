@@ -112,6 +112,12 @@ class Tracker:
         for n in range(0, len(metrics), 900):
             _retry(lambda: self.client.log_batch(self.run_id, metrics=metrics[n:n + 900]))
 
+    def logged_steps(self, key: str) -> set[int]:
+        """The steps at which this run has ``key`` logged already."""
+        if self.run_id is None:
+            return set()
+        return {m.step for m in _retry(lambda: self.client.get_metric_history(self.run_id, key))}
+
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
         _retry(lambda: self.client.log_artifact(self.run_id, str(path), artifact_path))
 

@@ -174,23 +174,6 @@ def _alive(pids: set[int]) -> set[int]:
     return {p for p in pids if p in table and table[p][2] != "Z"}
 
 
-def test_a_cell_logs_the_iterations_a_stop_kept_from_mlflow(tmp_path, empty_store):
-    from aehrl_core.sweep import _complete_history
-    from aehrl_core.tracking import Tracker
-
-    uri = _store(empty_store, tmp_path)
-    tracker = Tracker(uri)
-    tracker.start("t", {"aehrl.kind": "train"})
-    rows = [{"iteration": n, "train/score_mean": 10.0 * n, "losses/policy": -n} for n in range(4)]
-    tracker.log_metrics([(r["iteration"], {k: v for k, v in r.items() if k != "iteration"}) for r in rows
-                         if r["iteration"] != 2])  # iteration 2 was checkpointed, then the run stopped
-    (tmp_path / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
-    _complete_history(tracker, tmp_path)
-    _complete_history(tracker, tmp_path)  # idempotent
-    for key in ("train/score_mean", "losses/policy"):
-        assert _steps(uri, tracker.run_id, key) == [0, 1, 2, 3]
-
-
 def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request):
     from aehrl_core.sweep import sweep
 

@@ -157,10 +157,13 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
     pending: list[tuple[int, dict[str, float]]] = []
     snapshot = None  # (trainer state, run state, pending) after the last finished iteration
 
+    # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
+    logged = tracker.logged_steps("train/score_mean") if tracker is not None else set()
+
     def write_checkpoint(trainer_state, run_state, rows) -> None:
+        if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
+            tracker.log_metrics([row for row in rows if row[0] not in logged])
         ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
-        if tracker is not None and rows:
-            tracker.log_metrics(rows)
         with open(out / "metrics.jsonl", "w", encoding="utf-8") as fh:
             for row in run_state["history"]:
                 fh.write(json.dumps(row) + "\n")
