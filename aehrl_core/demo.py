@@ -18,8 +18,8 @@ import sys
 import time
 from pathlib import Path
 
-#: (hierarchy, PPO iterations) trained in this order; AeHRL4's budget is the demo's main job
-MODELS = (("aehrl4", 300), ("athrl4", 100), ("hrl4", 100), ("atrl", 100))
+#: (hierarchy, PPO iterations) trained in this order: equal budgets, so the comparison is fair
+MODELS = (("aehrl4", 150), ("athrl4", 150), ("hrl4", 150), ("atrl", 150))
 BASELINES = ("random", "greedy", "local_search@8000")
 EPISODES = 100
 
