@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 import aehrl_core as ae
+from aehrl_core.cli.mission import write_plan
 from aehrl_core.errors import AehrlError
 
 
@@ -57,11 +57,4 @@ def cmd_assign(args: argparse.Namespace) -> int:
         raise AehrlError("--samples must be at least 1")
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario)
     plan = policy.assign(args.context, samples=args.samples, seed=args.seed)
-    if args.out:
-        ae.dump_data(plan.to_data(), args.out)
-        print(f"wrote {policy.name} plan to {args.out}")
-    else:
-        import yaml
-
-        sys.stdout.write(yaml.safe_dump(plan.to_data(), sort_keys=False))
-    return 0
+    return write_plan(plan, args.out, policy.name)

@@ -108,9 +108,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def cmd_baseline(args: argparse.Namespace) -> int:
     plan = ae.baseline(args.name, args.context, scenario=args.scenario, seed=args.seed, budget=args.budget)
-    if args.out:
-        ae.dump_data(plan.to_data(), args.out)
-        print(f"wrote {args.name} plan to {args.out}")
+    return write_plan(plan, args.out, args.name)
+
+
+def write_plan(plan, out: str | None, made_by: str) -> int:
+    """Write ``plan`` to ``out`` (.json or .yaml), or as YAML to stdout when ``out`` is None."""
+    if out:
+        ae.dump_data(plan.to_data(), out)
+        print(f"wrote {made_by} plan to {out}")
     else:
         import yaml
 

@@ -213,6 +213,21 @@ def _drive(body: pymunk.Body, target: tuple[float, float], cap: float, loop: Loo
                        f"{tuple(body.position)})")
 
 
+def _pid_1d(error: float, rate_now: float, integral: float, gains: tuple[float, float, float], a_max: float,
+            rate: float, dt: float, tol: float) -> tuple[float, float]:
+    """One step of a 1-D PID: output saturated at ``a_max``, integrating only near the target and
+    unsaturated, and governed so the next rate stays within ``rate``. Returns (command, integral)."""
+    kp, ki, kd = gains
+    a = kp * error + ki * integral - kd * rate_now
+    if abs(a) > a_max:
+        a = math.copysign(a_max, a)
+    elif abs(error) < INTEGRAL_ZONE * tol:
+        integral += error * dt
+    if abs(rate_now + a * dt) > rate:
+        a = (math.copysign(rate, rate_now + a * dt) - rate_now) / dt
+    return a, integral
+
+
 def _turn(body: pymunk.Body, heading: float, config: PhysicsConfig) -> Generator[None, None, int]:
     """Turn ``body`` in place to face ``heading`` (rad); returns the steps it took, then it stops turning."""
     dt, rate = config.dt, config.turn_rate
@@ -227,14 +242,8 @@ def _turn(body: pymunk.Body, heading: float, config: PhysicsConfig) -> Generator
         if abs(error) <= HEADING_TOLERANCE:
             body.angular_velocity = 0.0
             return steps
-        w = body.angular_velocity
-        alpha = kp * error + ki * integral - kd * w
-        if abs(alpha) > a_max:
-            alpha = math.copysign(a_max, alpha)
-        elif abs(error) < INTEGRAL_ZONE * HEADING_TOLERANCE:
-            integral += error * dt
-        if abs(w + alpha * dt) > rate:  # yaw-rate governor
-            alpha = (math.copysign(rate, w + alpha * dt) - w) / dt
+        alpha, integral = _pid_1d(error, body.angular_velocity, integral, (kp, ki, kd), a_max, rate, dt,
+                                  HEADING_TOLERANCE)  # yaw-rate governed
         body.torque = alpha
         yield
     raise RuntimeError(f"physics: turn to {heading:.3f} rad not done within {budget} steps")
@@ -260,14 +269,7 @@ def _vertical_steps(start: float, target: float, dt: float, tol: float, rate: fl
         error = target - body.position.y
         if abs(error) <= tol:
             return steps
-        vz = body.velocity.y
-        a = kp * error + ki * integral - kd * vz
-        if abs(a) > a_max:
-            a = math.copysign(a_max, a)
-        elif abs(error) < INTEGRAL_ZONE * tol:
-            integral += error * dt
-        if abs(vz + a * dt) > rate:  # climb-rate governor
-            a = (math.copysign(rate, vz + a * dt) - vz) / dt
+        a, integral = _pid_1d(error, body.velocity.y, integral, (kp, ki, kd), a_max, rate, dt, tol)  # climb-rate governed
         body.force = (0.0, GRAVITY + a)  # hover feed-forward plus the PID
         space.step(dt)
     raise RuntimeError(f"physics: altitude {target} m not reached from {start} m within {budget} steps")
