@@ -18,8 +18,9 @@ import sys
 import time
 from pathlib import Path
 
-#: (hierarchy, PPO iterations) trained in this order: equal budgets, so the comparison is fair
-MODELS = (("aehrl4", 150), ("athrl4", 150), ("hrl4", 150), ("atrl", 150))
+#: (hierarchy, PPO iterations) trained in this order: AeHRL4 gets the main budget (about 17 min on
+#: a 2-core laptop), its ablations and the flat baseline half of it (docs/demo.md)
+MODELS = (("aehrl4", 280), ("athrl4", 140), ("hrl4", 140), ("atrl", 140))
 BASELINES = ("random", "greedy", "local_search@8000")
 EPISODES = 100
 

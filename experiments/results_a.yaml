@@ -1,15 +1,19 @@
-# The budgets behind docs/results.md, setting (a): all ten models, one seed, 100 PPO iterations each
-# (the hierarchies' trainer settings otherwise), on the 500 evaluation contexts of seed 0.
-# Sized for one 2-core machine (see docs/results.md for the times); the paper's full grid with
-# three seeds and full budgets is experiments/paper.yaml, for a cluster (docs/scaling.md).
+# The budgets behind docs/results.md, setting (a): the four models `make demo` trains, on the same
+# budgets (AeHRL4 280 PPO iterations, AtHRL4, HRL4 and AtRL 140), one seed, evaluated on the 500
+# evaluation contexts of seed 0 beside random, greedy and local_search@8000.
+# docs/results.md's table for (a) evaluates the demo's own checkpoints on those 500 contexts
+# (the command is there); this file trains them again as sweep cells (threads 1, no process pool).
 #   aehrl sweep experiments/results_a.yaml --max-concurrent 2
 name: results_a
 description: docs/results.md, setting (a)
 grid:
-  hierarchies: [aehrl4, aehrl3, aehrl2, athrl4, athrl3, athrl2, hrl4, hrl3, hrl2, atrl]
+  hierarchies:
+    - {hierarchy: aehrl4, iterations: 280}
+    - {hierarchy: athrl4, iterations: 140}
+    - {hierarchy: hrl4, iterations: 140}
+    - {hierarchy: atrl, iterations: 140}
   scenarios: [setting_a]
   seeds: [0]
-iterations: 100
 evaluation:
   episodes: 500
   seed: 0

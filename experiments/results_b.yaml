@@ -1,12 +1,13 @@
-# The budgets behind docs/results.md, setting (b): all ten models, one seed, 40 PPO iterations each
-# (the hierarchies' trainer settings otherwise), on the 500 evaluation contexts of seed 0.
+# The budgets behind docs/results.md, setting (b): AeHRL4, its ablations AtHRL4 and HRL4 and the
+# flat AtRL, one seed, 40 PPO iterations each (the hierarchies' trainer settings otherwise),
+# on the 500 evaluation contexts of seed 0.
 # Sized for one 2-core machine (see docs/results.md for the times); the paper's full grid with
 # three seeds and full budgets is experiments/paper.yaml, for a cluster (docs/scaling.md).
 #   aehrl sweep experiments/results_b.yaml --max-concurrent 2
 name: results_b
 description: docs/results.md, setting (b)
 grid:
-  hierarchies: [aehrl4, aehrl3, aehrl2, athrl4, athrl3, athrl2, hrl4, hrl3, hrl2, atrl]
+  hierarchies: [aehrl4, athrl4, hrl4, atrl]
   scenarios: [setting_b]
   seeds: [0]
 iterations: 40
