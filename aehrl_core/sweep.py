@@ -266,7 +266,8 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
                            "name": f"cell {cell.id}"}
                 pending[task.options(**options).remote(cell, uri, config.name)] = cell
             bar.set_postfix_str(f"running {len(pending)}, failed {failed}", refresh=True)
-            ready, _ = ray.wait(list(pending), num_returns=1)
+            # a timeout, so the driver returns to Python every second and Ctrl-C / SIGTERM land promptly
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
             for ref in ready:
                 cell = pending.pop(ref)
                 try:

@@ -22,6 +22,12 @@ EXPERIMENT = "aehrl"
 _SCHEMES = ("sqlite:", "postgresql", "mysql", "mssql", "http:", "https:", "databricks")
 T = TypeVar("T")
 
+# MLflow's telemetry fetches its config over the network from a background thread at import, and
+# on failure pops an environment variable while other threads may be iterating os.environ (an HTTP
+# request reading proxy settings): sweep cells died with KeyError '_MLFLOW_TELEMETRY_SESSION_ID'.
+# This project makes no network calls at run time, so it is off unless the user switches it on.
+os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+
 
 def resolve_uri(uri: str | None) -> str:
     """The tracking URI to use: the argument, ``$MLFLOW_TRACKING_URI``, or the SQLite default."""

@@ -186,3 +186,16 @@ def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_
         s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # our own closed connections may linger
         s.bind(("127.0.0.1", port))  # nobody listens on the port any more
         s.listen()
+
+
+def test_mlflow_telemetry_is_off_so_nothing_phones_home():
+    """MLflow's telemetry thread fetches a config over the network and races os.environ (see tracking.py)."""
+    # MLflow itself switches telemetry off under pytest or CI; take those markers away so it would be on
+    markers = ("MLFLOW_DISABLE_TELEMETRY", "DO_NOT_TRACK", "PYTEST_CURRENT_TEST", "CI", "GITHUB_ACTIONS", "GITLAB_CI",
+               "JENKINS_URL", "BUILDKITE", "CIRCLECI", "TRAVIS", "TF_BUILD")
+    env = {k: v for k, v in os.environ.items() if k not in markers}
+    code = ("import aehrl_core.tracking, mlflow, os; from mlflow.telemetry.client import get_telemetry_client; "
+            "print(get_telemetry_client(), os.environ['MLFLOW_DISABLE_TELEMETRY'])")
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["None", "true"]
