@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate.stats import stars, welch
+from aehrl_core.evaluate.stats import paired, stars, welch
 
 _FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
 
@@ -89,9 +89,12 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
             n = m.group(2)
             for other in ("RA", "AtRL", f"HRL{n}", f"AtHRL{n}"):
                 if other in contenders:
-                    t, df, p = welch(entry["per_context"]["expected"], contenders[other]["per_context"]["expected"])
+                    a, b = entry["per_context"]["expected"], contenders[other]["per_context"]["expected"]
+                    t, df, p = welch(a, b)
                     row["tests"][other] = {"t": t, "df": df, "p": p, "stars": stars(p) if t > 0 else "",
-                                           "diff": s["aps"] - contenders[other]["summary"]["aps"]}
+                                           "diff": s["aps"] - contenders[other]["summary"]["aps"],
+                                           # same contexts in the same order (equal seeds): also paired
+                                           "p_paired": paired(a, b)[2] if len(a) == len(b) else None}
         rows.append(row)
     order = {"AeHRL": 0, "AtHRL": 1, "HRL": 2}
 
@@ -109,7 +112,12 @@ def _test_cell(row: dict[str, Any], other: str) -> str:
     test = row["tests"].get(other)
     if test is None:
         return ""
-    return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g})"
+    pair = f", paired p={test['p_paired']:.2g}" if test.get("p_paired") is not None else ""
+    return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g}{pair})"
+
+
+def _blank(value: Any) -> Any:
+    return "" if value is None else value
 
 
 def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
@@ -117,7 +125,8 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> s
     head = ("| model | seeds | APS ± std | normalised | sampled ± std | makespan (s) | ms / plan | "
             "÷ local_search | " + " | ".join(f"vs {t}" for t in tests) + " |")
     lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; Welch two-sided t-tests of each "
-             "AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001).", "",
+             "AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001); "
+             "paired p: a paired t-test on the same contexts, beside it, not starred.", "",
              head, "|" + "---|" * (8 + len(tests))]
     for row in rows:
         m = _FAMILY.match(row["model"])
@@ -148,12 +157,13 @@ def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str,
             tests = sorted({t for r in rows for t in r["tests"]})
             writer.writerow(["model", "aps", "aps_std", "normalised", "sampled", "sampled_std", "makespan",
                              "ms_per_plan", "ratio_to_local_search"] + [f"p_vs_{t}" for t in tests]
-                            + [f"stars_vs_{t}" for t in tests])
+                            + [f"stars_vs_{t}" for t in tests] + [f"p_paired_vs_{t}" for t in tests])
             for r in rows:
                 writer.writerow([r["model"], r["aps"], r["aps_std"], r["normalised"], r["sampled"], r["sampled_std"],
                                  r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"]]
                                 + [r["tests"].get(t, {}).get("p", "") for t in tests]
-                                + [r["tests"].get(t, {}).get("stars", "") for t in tests])
+                                + [r["tests"].get(t, {}).get("stars", "") for t in tests]
+                                + [_blank(r["tests"].get(t, {}).get("p_paired")) for t in tests])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
         done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
                                                                                   (".md", ".csv", ".png")]}

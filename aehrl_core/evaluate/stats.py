@@ -1,4 +1,4 @@
-"""Statistics of the comparison: Welch's two-sided t-test and the paper's stars."""
+"""Statistics of the comparison: Welch's two-sided t-test (SPEC), a paired t-test beside it, the paper's stars."""
 
 from __future__ import annotations
 
@@ -32,6 +32,18 @@ def welch(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
             (0.0 if ma != mb else 1.0)
     t = (ma - mb) / math.sqrt(va + vb)
     df = (va + vb) ** 2 / (va * va / (len(a) - 1) + vb * vb / (len(b) - 1))
+    return t, df, float(2.0 * stdtr(df, -abs(t)))
+
+
+def paired(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
+    """Paired two-sided t-test of ``a[i] - b[i]`` (the same contexts): ``(t, degrees of freedom, p)``."""
+    if len(a) != len(b) or len(a) < 2:
+        raise ValueError("a paired test needs two samples of the same length, at least two values")
+    mean, sd = mean_std([x - y for x, y in zip(a, b)])
+    df = float(len(a) - 1)
+    if sd == 0.0:
+        return (math.copysign(math.inf, mean) if mean else 0.0), df, (0.0 if mean else 1.0)
+    t = mean / (sd / math.sqrt(len(a)))
     return t, df, float(2.0 * stdtr(df, -abs(t)))
 
 

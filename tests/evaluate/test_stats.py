@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from aehrl_core.evaluate.stats import mean_std, stars, welch
+from aehrl_core.evaluate.stats import mean_std, paired, stars, welch
 
 SAMPLES = {
     "equal sizes": ([12.1, 14.3, 11.8, 15.2, 13.0], [10.4, 9.8, 11.1, 10.0, 12.2]),
@@ -72,3 +72,17 @@ def test_mean_std_uses_ddof_one():
     assert std == pytest.approx(statistics.stdev(values)) == pytest.approx(np.std(values, ddof=1))
     assert std != pytest.approx(np.std(values))  # the population std is 2.0, the sample std 2.138
     assert mean_std([3.5]) == (3.5, 0.0)
+
+
+def test_paired_agrees_with_scipy_and_sees_what_welch_cannot():
+    rng = np.random.default_rng(5)
+    context = rng.normal(600.0, 220.0, 500)  # most of the spread is the context, shared by both
+    a, b = list(context + 10.0 + rng.normal(0, 20, 500)), list(context + rng.normal(0, 20, 500))
+    t, df, p = paired(a, b)
+    ref = scipy_stats.ttest_rel(a, b)
+    assert t == pytest.approx(ref.statistic, rel=1e-10) and df == 499
+    assert p == pytest.approx(ref.pvalue, rel=1e-8, abs=1e-300)
+    assert p < 1e-10 < 0.1 < welch(a, b)[2]
+    with pytest.raises(ValueError, match="same length"):
+        paired(a, b[:-1])
+    assert paired([1.0, 2.0], [1.0, 2.0]) == (0.0, 1.0, 1.0)
