@@ -258,6 +258,7 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
     failed = 0
     bar = tqdm(total=total, initial=total - len(queue), desc=f"sweep {config.name}", unit="cell",
                disable=not progress, dynamic_ncols=True, file=sys.stderr)
+    shown = ""
     try:
         while queue or pending:
             while queue and len(pending) < limit:
@@ -265,7 +266,8 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
                 options = {"num_cpus": 1, "max_retries": config.retries, "retry_exceptions": True,
                            "name": f"cell {cell.id}"}
                 pending[task.options(**options).remote(cell, uri, config.name)] = cell
-            bar.set_postfix_str(f"running {len(pending)}, failed {failed}", refresh=True)
+            if (status := f"running {len(pending)}, failed {failed}") != shown:  # a log gets a line per change
+                bar.set_postfix_str(shown := status, refresh=True)
             # a timeout, so the driver returns to Python every second and Ctrl-C / SIGTERM land promptly
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=1.0)
             for ref in ready:

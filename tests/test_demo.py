@@ -18,7 +18,7 @@ def _demo(cwd) -> subprocess.CompletedProcess:
 def test_demo_runs_to_the_end_and_a_rerun_resumes_instead_of_retraining(tmp_path):
     first = _demo(tmp_path)
     assert first.returncode == 0, first.stderr[-2000:]
-    for row in ("AeHRL4", "AtHRL4", "HRL4", "AtRL", "random", "greedy", "local_search@8000"):
+    for row in ("| AeHRL4 |", "| AtHRL4 |", "| HRL4 |", "| AtRL |", "| RA |", "| greedy |", "| local_search@8000 |"):
         assert row in first.stdout, row
     assert "demo finished in" in first.stdout
     out = tmp_path / "demo"
