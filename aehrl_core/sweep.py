@@ -252,7 +252,9 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
     from tqdm import tqdm
 
     outcomes: dict[str, CellOutcome] = {}
-    queue = deque(todo)
+    # baseline cells first: a search baseline is the longest single cell, so it overlaps the trainings
+    # instead of running alone at the end (sorted is stable: the grid's order otherwise)
+    queue = deque(sorted(todo, key=lambda cell: cell.kind == "train"))
     task = ray.remote(run_cell)
     pending: dict[Any, Cell] = {}
     failed = 0
