@@ -25,7 +25,8 @@ def test_demo_runs_to_the_end_and_a_rerun_resumes_instead_of_retraining(tmp_path
     for picture in ("aehrl4-timeline.png", "aehrl4-map.png", "aehrl4-attention.png"):
         assert (out / "pictures" / picture).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = json.loads((out / "evaluation-setting_a.json").read_text())
-    assert (tmp_path / "mlflow.db").is_file() and report
+    assert report["episodes"] == 2 and len(report["contenders"]) == 7
+    assert (tmp_path / "mlflow.db").is_file()
 
     second = _demo(tmp_path)
     assert second.returncode == 0, second.stderr[-2000:]

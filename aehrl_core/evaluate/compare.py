@@ -91,10 +91,10 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
                 if other in contenders:
                     a, b = entry["per_context"]["expected"], contenders[other]["per_context"]["expected"]
                     t, df, p = welch(a, b)
-                    row["tests"][other] = {"t": t, "df": df, "p": p, "stars": stars(p) if t > 0 else "",
-                                           "diff": s["aps"] - contenders[other]["summary"]["aps"],
-                                           # same contexts in the same order (equal seeds): also paired
-                                           "p_paired": paired(a, b)[2] if len(a) == len(b) else None}
+                    test = row["tests"][other] = {"t": t, "df": df, "p": p, "stars": stars(p) if t > 0 else "",
+                                                  "diff": s["aps"] - contenders[other]["summary"]["aps"]}
+                    if len(a) == len(b):  # same contexts in the same order (equal seeds): also paired
+                        test["p_paired"] = paired(a, b)[2]
         rows.append(row)
     order = {"AeHRL": 0, "AtHRL": 1, "HRL": 2}
 
@@ -112,12 +112,8 @@ def _test_cell(row: dict[str, Any], other: str) -> str:
     test = row["tests"].get(other)
     if test is None:
         return ""
-    pair = f", paired p={test['p_paired']:.2g}" if test.get("p_paired") is not None else ""
+    pair = f", paired p={test['p_paired']:.2g}" if "p_paired" in test else ""
     return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g}{pair})"
-
-
-def _blank(value: Any) -> Any:
-    return "" if value is None else value
 
 
 def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
@@ -163,7 +159,7 @@ def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str,
                                  r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"]]
                                 + [r["tests"].get(t, {}).get("p", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("stars", "") for t in tests]
-                                + [_blank(r["tests"].get(t, {}).get("p_paired")) for t in tests])
+                                + [r["tests"].get(t, {}).get("p_paired", "") for t in tests])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
         done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
                                                                                   (".md", ".csv", ".png")]}

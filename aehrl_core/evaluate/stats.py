@@ -28,11 +28,8 @@ def welch(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
     mb, sb = mean_std(b)
     va, vb = sa * sa / len(a), sb * sb / len(b)
     if va + vb == 0.0:
-        return (math.copysign(math.inf, ma - mb) if ma != mb else 0.0), float(len(a) + len(b) - 2), \
-            (0.0 if ma != mb else 1.0)
-    t = (ma - mb) / math.sqrt(va + vb)
-    df = (va + vb) ** 2 / (va * va / (len(a) - 1) + vb * vb / (len(b) - 1))
-    return t, df, float(2.0 * stdtr(df, -abs(t)))
+        return _t_test(ma - mb, 0.0, float(len(a) + len(b) - 2))
+    return _t_test(ma - mb, math.sqrt(va + vb), (va + vb) ** 2 / (va * va / (len(a) - 1) + vb * vb / (len(b) - 1)))
 
 
 def paired(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]:
@@ -40,10 +37,14 @@ def paired(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]
     if len(a) != len(b) or len(a) < 2:
         raise ValueError("a paired test needs two samples of the same length, at least two values")
     mean, sd = mean_std([x - y for x, y in zip(a, b)])
-    df = float(len(a) - 1)
-    if sd == 0.0:
-        return (math.copysign(math.inf, mean) if mean else 0.0), df, (0.0 if mean else 1.0)
-    t = mean / (sd / math.sqrt(len(a)))
+    return _t_test(mean, sd / math.sqrt(len(a)), float(len(a) - 1))
+
+
+def _t_test(diff: float, se: float, df: float) -> tuple[float, float, float]:
+    """``(t, df, two-sided p)`` of a difference with standard error ``se`` (0: p is 0, or 1 for no difference)."""
+    if se == 0.0:
+        return (math.copysign(math.inf, diff) if diff else 0.0), df, (0.0 if diff else 1.0)
+    t = diff / se
     return t, df, float(2.0 * stdtr(df, -abs(t)))
 
 
