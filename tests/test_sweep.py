@@ -19,6 +19,7 @@ from helpers import AEHRL, ROOT, assert_one_line_error, run_cli
 
 SMOKE = ROOT / "experiments" / "smoke.yaml"
 DATA = ROOT / "tests" / "data" / "sweep"
+GATE_PLUGIN = ROOT / "tests" / "data" / "plugins" / "gate"
 
 
 # --- the sweep file ------------------------------------------------------------------------------------
@@ -146,11 +147,24 @@ def _steps(uri, run_id, key="train/score_mean"):
     return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))
 
 
+def _with_gate_plugin() -> str:
+    """``PYTHONPATH`` with the gated test trainer (tests/data/plugins/gate) on it."""
+    return os.pathsep.join(filter(None, [str(GATE_PLUGIN), os.environ.get("PYTHONPATH")]))
+
+
 @pytest.fixture(scope="module")
 def local_ray():
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    previous = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = _with_gate_plugin()  # Ray's workers inherit it: the gated trainer is theirs too
+    try:
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    finally:
+        if previous is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = previous
     yield ray
     ray.shutdown()
 
@@ -174,19 +188,22 @@ def _alive(pids: set[int]) -> set[int]:
     return {p for p in pids if p in table and table[p][2] != "Z"}
 
 
-def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request):
+def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request,
+                                                                               monkeypatch):
+    from aehrl_core.plugins import default_plugins
     from aehrl_core.sweep import sweep
 
     uri = _store(empty_store, tmp_path)
     out = tmp_path / "sweeps" / "kill"
     short, long = out / "cells" / "hrl2-setting_a-s0", out / "cells" / "atrl-setting_a-s0"
+    gate = tmp_path / "gate"  # the long cell stops after iteration 4 until gate/open exists (never, here)
+    gate.mkdir()
     args = [*AEHRL, "sweep", str(DATA / "kill.yaml"), "--tracking-uri", uri, "--max-concurrent", "2"]
-    env = {**os.environ, "MPLBACKEND": "Agg"}
+    env = {**os.environ, "MPLBACKEND": "Agg", "AEHRL_TEST_GATE": str(gate), "PYTHONPATH": _with_gate_plugin()}
     driver = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
-    while time.time() < deadline:  # one cell finished, the other trained past its first checkpoint
-        if ((out / "reports" / "setting_a" / f"{short.name}.json").exists()
-                and (long / "model" / "checkpoint.pt").exists() and not (long / "trained.json").exists()):
+    while time.time() < deadline:  # one cell finished, the other waits at its gate after 2 checkpoints
+        if (out / "reports" / "setting_a" / f"{short.name}.json").exists() and (gate / "reached").exists():
             break
         if driver.poll() is not None:
             pytest.fail(f"the sweep ended before it could be interrupted: {driver.communicate()}")
@@ -207,8 +224,12 @@ def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(t
     assert list(finished) == [short.name]
     trained = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "train")}
     interrupted_run = ck.load_meta(long / "model")["tracking"]["run_id"]
-    assert 2 <= len(_steps(uri, interrupted_run)) < 30  # logged up to its last checkpoint, no further
+    assert _steps(uri, interrupted_run) == list(range(4))  # logged up to its last checkpoint, no further
 
+    (gate / "open").touch()
+    monkeypatch.syspath_prepend(str(GATE_PLUGIN))  # this process validates the sweep: it needs the trainer
+    default_plugins.cache_clear()
+    request.addfinalizer(default_plugins.cache_clear)
     request.getfixturevalue("local_ray")  # re-run the same sweep, store and folder (here, on the tests' Ray)
     rerun = sweep(DATA / "kill.yaml", tracking_uri=uri, out=out, progress=False)
     assert not rerun.failed

@@ -1,0 +1,12 @@
+# Test copy of hierarchies/atrl.yaml trained by the gated trainer (tests/data/plugins/gate).
+# AtRL (baseline, the prior work as a single option): cross-attribute attention, no hierarchy.
+# SPEC section 6; trainer settings documented in docs/training.md.
+name: AtRL
+scenario: surveillance
+embedding: {type: recurrent, d: 32}
+options:
+  - name: assign
+    fields: [robot, nav, capture, detect]
+    encoder: {type: cross_attention, heads: 2}
+trainer:
+  type: gated
