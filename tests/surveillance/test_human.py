@@ -39,14 +39,18 @@ def test_busy_window_counts_only_the_last_300_seconds():
 
 
 def test_probability_is_capped_at_one_and_fast_path_agrees():
-    expert = Human(id="H1", cognitive=0.78, skill=0.78)
+    # by hand: sin(0.785)^2 = 0.499602, E_w(0.6507) = -4.08 u^2 + 5.31 u - 0.724 = 1.003702,
+    # F_s(15) = 1 / (1 + e^-6.6) = 0.998641, so uncapped P = 0.5 + 0.500770 = 1.000770 > 1
+    expert = Human(id="H1", cognitive=0.785, skill=0.785)
     model = PaperHumanModel()
-    # E_w(0.65) > 1 slightly; with sin(0.78)^2 ~ 0.49 P stays below 1, so push through a fake factor
-    p = model.probability(expert, start=10.0, utilisation=0.5, working_s=10.0, t_bar=15.0)
-    assert p == pytest.approx(0.5 + math.sin(0.78) ** 2 * complexity(15.0))
+    assert model.probability(expert, start=300.0, utilisation=0.6507, working_s=300.0, t_bar=15.0) == 1.0
     fast = model.for_humans([expert])
-    assert fast(0, 10.0, [0.0], [10.0], 10.0, 15.0) == pytest.approx(
-        model.probability(expert, start=10.0, utilisation=10 / 300, working_s=10.0, t_bar=15.0))
+    # busy over [104.79, 300] of the window [0, 300]: u = 195.21 / 300 = 0.6507
+    assert fast(0, 300.0, [104.79], [300.0], 195.21, 15.0) == 1.0
+    # just below the cap both paths give the uncapped value: u = 0.3 -> E_w = 0.9437, P = 0.970834
+    assert model.probability(expert, start=90.0, utilisation=0.3, working_s=90.0, t_bar=15.0) == pytest.approx(
+        0.970834, abs=1e-6)
+    assert fast(0, 90.0, [0.0], [90.0], 90.0, 15.0) == pytest.approx(0.970834, abs=1e-6)
 
 
 def test_busy_clock_counts_busy_time_not_time_on_shift():
