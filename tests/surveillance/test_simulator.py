@@ -83,11 +83,19 @@ def test_same_instant_job_before_next_leg_of_the_same_robot():
 
 
 def test_requests_of_an_instant_are_queued_before_anyone_picks():
-    # R2's request (t=0) reaches H1 at the same instant as R1's: R1 still goes first
-    c = ctx([(0.5, 0.7)], [("R1", "uav"), ("R2", "uav")], [(1000.0, 1300.0, "easy"), (1300.0, 1000.0, "easy")])
-    r = ae.simulate(c, plan(("T1", "R1", "auto", "H1", "onboard"), ("T2", "R2", "H1", "auto", "onboard")))
-    assert r.tasks["T2"].arrive == pytest.approx(300.0 / 22.0)  # no conflict: H1 free at 0 for R2's leg
-    assert r.tasks["T1"].capture_end == pytest.approx(max(20.0, 300 / 22.0) + 10.0)
+    # R1 and R2 (UAVs, auto speed 15 m/s, 300 m each) both reach their POI at t = 20 s and both ask H1
+    # to co-capture. R2's request is known from the start (auto leg); R1's only once H2 has served R1's
+    # co-driving request at t = 0 (H2's skill 0.4 is the medium tier: auto speed). Served as they are
+    # raised, R2 would go first; queued together at t = 20, the tie goes to R1, the lower robot index.
+    c = ctx([(0.5, 0.7), (0.5, 0.4)], [("R1", "uav"), ("R2", "uav")],
+            [(1300.0, 1000.0, "easy"), (1000.0, 1300.0, "easy")])
+    r = ae.simulate(c, plan(("T1", "R1", "H2", "H1", "onboard"), ("T2", "R2", "auto", "H1", "onboard")))
+    assert r.tasks["T1"].arrive == r.tasks["T2"].arrive == pytest.approx(20.0)
+    assert r.tasks["T1"].capture_end == pytest.approx(30.0)  # R1 first: [20, 30]
+    assert r.tasks["T2"].capture_end == pytest.approx(40.0)  # R2 waits for it: [30, 40]
+    assert [(i.activity, i.robot, i.start, i.end) for i in r.humans["H1"]] == [
+        ("capture", "R1", pytest.approx(20.0), pytest.approx(30.0)),
+        ("capture", "R2", pytest.approx(30.0), pytest.approx(40.0))]
 
 
 def test_fatigue_past_one_hour_of_work():
@@ -119,11 +127,24 @@ def test_deadline_scores_late_classifications_zero():
 def test_sampled_score_draws_once_per_task_in_context_order():
     import numpy as np
 
-    c = ctx([(0.5, 0.7)], [("R1", "uav")], [(1300.0, 1000.0, "medium"), (700.0, 1000.0, "easy")])
-    r = ae.simulate(c, plan(("T1", "R1", "auto", "auto", "H1"), ("T2", "R1", "auto", "auto", "onboard")), seed=7)
-    draws = np.random.default_rng(7).random(2)
-    want = sum(pts if d < rec.p else -pts for d, rec, pts in zip(draws, r.tasks.values(), (25.0, 15.0)))
-    assert r.sampled == want
+    # onboard detection of medium-quality images (UAV, auto): P = 0.6 easy, 0.4 medium, 0.2 hard (Table II);
+    # the route visits the POIs in the reverse of the context order, so visit order and context order differ
+    c = ctx([(0.5, 0.7)], [("R1", "uav")], [(1700.0, 1000.0, "easy"), (1300.0, 1000.0, "medium"),
+                                            (1100.0, 1000.0, "hard")])
+    rows = [(f"T{n}", "R1", "auto", "auto", "onboard") for n in (1, 2, 3)]
+    p_, pts = (0.6, 0.4, 0.2), (15.0, 25.0, 35.0)
+
+    def by_hand(draws):
+        return sum(w if d < p else -w for d, p, w in zip(draws, p_, pts))
+
+    differs = 0
+    for seed in range(12):
+        r = ae.simulate(c, plan(*rows), seed=seed)
+        assert [r.tasks[f"T{n}"].arrive for n in (3, 2, 1)] == sorted(r.tasks[t].arrive for t in r.tasks)
+        draws = np.random.default_rng(seed).random(3)
+        assert r.sampled == by_hand(draws), seed  # draw n decides task n of the context
+        differs += by_hand(draws[::-1]) != by_hand(draws)  # what drawing in visit order would give
+    assert differs >= 3  # the seeds tell the two orders apart
 
 
 def test_given_route_overrides_nearest_neighbour():
