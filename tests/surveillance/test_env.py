@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import gymnasium
 import numpy as np
 import pytest
@@ -43,8 +45,18 @@ def run_episode(env, seed: int, actions_rng: np.random.Generator):
 @pytest.mark.parametrize("env_id", [FLAT, HIER])
 def test_check_env_through_the_plugin_registration(env_id):
     assert env_id in default_plugins().register_envs()
-    env = make(env_id)
-    check_env(env.unwrapped, skip_render_check=True)
+    env = make(env_id).unwrapped
+    # gymnasium's passive checks only warn (e.g. an observation outside its space): make them fail
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+    for seed in range(3):  # and say it directly, for every observation of whole episodes
+        obs, info = env.reset(seed=seed)
+        assert obs in env.observation_space
+        terminated = False
+        while not terminated:
+            obs, _, terminated, _, info = env.step(sample_masked(info["action_mask"], np.random.default_rng(seed)))
+            assert obs in env.observation_space, (seed, {k: v for k, v in obs.items() if k != "tasks"})
 
 
 def test_spaces_are_fixed_by_the_team_sizes(scenario):
