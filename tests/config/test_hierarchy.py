@@ -218,7 +218,8 @@ def test_make_schema_check_flags_a_stale_file(tmp_path, capsys):
 
 
 def test_hierarchy_files_satisfy_the_schema_and_typos_do_not():
-    jsonschema = pytest.importorskip("jsonschema")
+    import jsonschema  # in the dev extra: a missing one must fail here, not skip
+
     validator = jsonschema.Draft202012Validator(json.loads((DOCS / "hierarchy.schema.json").read_text()))
     for path in [*ZOO, EXAMPLE]:
         errors = list(validator.iter_errors(yaml.safe_load(path.read_text())))
