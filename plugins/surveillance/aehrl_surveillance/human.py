@@ -15,6 +15,10 @@ from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.context import Human
 
 WINDOW_S = 300.0  #: the workload window; always divides by 300 s, also in the first 5 minutes
+#: the largest E_w reaches: the overload branch peaks at u = 5.31 / 8.16 ~ 0.651 with 1.0037 (> 1)
+WORKLOAD_MAX = max(1.0, 5.31 * 5.31 / (4 * 4.08) - 0.724)
+#: ``(human index, t_bar) -> P``: the most a human can reach on a job of duration ``t_bar``
+CeilingFn = Callable[[int, float], float]
 
 
 def fatigue(hours: float) -> float:
@@ -93,3 +97,17 @@ class PaperHumanModel:
             return p if p < 1.0 else 1.0
 
         return success
+
+    def ceiling(self, humans: Sequence[Human]) -> CeilingFn:
+        """The best P_hc each human can reach on a job of ``t_bar`` seconds, whatever the plan.
+
+        ``min(1, 0.5 + sin(h_c) * 1 * WORKLOAD_MAX * sin(h_s) * F_s(t_bar))``: no fatigue (E_f = 1, also
+        under ``fatigue_clock: busy``) and the workload factor at its peak (:data:`WORKLOAD_MAX`).
+        The scenario's upper bound (``aehrl_surveillance.bound``) is built on it.
+        """
+        gain = [math.sin(h.cognitive) * WORKLOAD_MAX * math.sin(h.skill) for h in humans]
+
+        def best(h: int, t_bar: float) -> float:
+            return min(1.0, 0.5 + gain[h] * complexity(t_bar))
+
+        return best
