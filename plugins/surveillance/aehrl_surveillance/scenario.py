@@ -226,3 +226,18 @@ class SurveillanceScenario:
         return SimulationResult(expected=expected, normalised=expected / compiled.total_points,
                                 makespan=out.makespan, total_points=compiled.total_points, fidelity=fidelity,
                                 sampled=sampled, sample_seed=seed, tasks=tasks, humans=humans, robots=robots)
+
+    # -- how far from optimal -----------------------------------------------------------------
+    def upper_bound(self, context: Context, compiled: CompiledContext | None = None) -> float | None:
+        """An upper bound on the expected score of every plan on ``context`` (``aehrl_surveillance.bound``).
+
+        None when the human model offers no ``ceiling`` (a plugin model the bound cannot see into).
+        """
+        from aehrl_surveillance.bound import upper_bound
+
+        ceiling = getattr(self.human_model, "ceiling", None)
+        if ceiling is None:
+            return None
+        slack = self.config.physics.arrive_tolerance if self.config.fidelity == "physics" else 0.0
+        return upper_bound(compiled or self.compile(context), ceiling(context.humans), self.config.deadline_s,
+                           slack_m=slack)
