@@ -117,10 +117,11 @@ def test_physics_is_deterministic(setting_a):
     assert first == again  # exactly: no randomness, nothing carried between calls
 
 
+@pytest.mark.slow
 def test_spec_5_physics_expected_score_within_two_percent_of_the_points(setting_a):
-    """Mean |physics - kinematic| expected score over setting-a contexts with random plans <= 2 % of the points."""
+    """Mean |physics - kinematic| expected score over 50 setting-a contexts with random plans <= 2 % of the points."""
     gaps, points, differ = [], [], 0
-    for index in range(8):
+    for index in range(50):  # the bound SPEC 5 states is over 50 contexts
         compiled, choice = random_plan(setting_a, index)
         kinematic, _ = setting_a.expected(compiled, choice, fidelity="kinematic")
         physics, _ = setting_a.expected(compiled, choice, fidelity="physics")
@@ -128,4 +129,4 @@ def test_spec_5_physics_expected_score_within_two_percent_of_the_points(setting_
         points.append(compiled.total_points)
         differ += physics != kinematic
     assert differ > 0  # close, not equal
-    assert np.mean(gaps) <= 0.02 * np.mean(points)
+    assert len(gaps) == 50 and np.mean(gaps) <= 0.02 * np.mean(points), (np.mean(gaps), np.mean(points))
