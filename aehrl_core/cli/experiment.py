@@ -46,11 +46,16 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
         print()
         return 0
     print(f"{report['setting']}: {report['episodes']} evaluation contexts (seed {report['seed']}) -> {report['path']}")
-    print(f"{'model':<26}{'APS':>9}{'std':>8}{'norm.':>8}{'sampled':>9}{'std':>8}{'makespan':>10}{'ms/plan':>9}")
+    print(f"{'model':<26}{'APS':>9}{'std':>8}{'÷bound':>8}{'norm.':>8}{'sampled':>9}{'std':>8}{'makespan':>10}"
+          f"{'ms/plan':>9}")
     for c in report["contenders"]:
         s = c["summary"]
-        print(f"{c['label']:<26}{s['aps']:>9.1f}{s['aps_std']:>8.1f}{s['normalised_mean']:>8.3f}"
+        to_bound = f"{s['ratio_to_bound']:>8.3f}" if "ratio_to_bound" in s else f"{'':>8}"
+        print(f"{c['label']:<26}{s['aps']:>9.1f}{s['aps_std']:>8.1f}{to_bound}{s['normalised_mean']:>8.3f}"
               f"{s['sampled_mean']:>9.1f}{s['sampled_std']:>8.1f}{s['makespan_mean']:>10.0f}{s['ms_per_plan']:>9.1f}")
+    bound = next((c["summary"]["bound_mean"] for c in report["contenders"] if "bound_mean" in c["summary"]), None)
+    print("upper bound: none (the scenario has no upper_bound hook)" if bound is None
+          else f"upper bound on the score, mean over the contexts: {bound:.1f}")
     return 0
 
 

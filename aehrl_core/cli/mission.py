@@ -94,12 +94,20 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    result = ae.simulate(args.context, args.plan, scenario=args.scenario, fidelity=args.fidelity, seed=args.seed)
+    from aehrl_core.evaluate.bound import upper_bound
+
+    scenario = ae.load_scenario(args.scenario)
+    context = ae.load_context(args.context, scenario=scenario)
+    result = ae.simulate(context, args.plan, scenario=scenario, fidelity=args.fidelity, seed=args.seed)
+    bound = upper_bound(scenario, context)
     if args.json:
-        json.dump(result.to_data(), sys.stdout, indent=1)
+        json.dump({**result.to_data(), "upper_bound": bound}, sys.stdout, indent=1)
         print()
         return 0
     print(f"expected score  {result.expected:.4f}  (normalised {result.normalised:.4f} of {result.total_points:g} points)")
+    if bound is not None:
+        ratio = f"score / bound {result.expected / bound:.3f}" if bound > 0 else "no plan can score here"
+        print(f"upper bound     {bound:.4f}  ({ratio}; no plan can score more on this context)")
     if result.sampled is not None:
         print(f"sampled score   {result.sampled:g}  (seed {result.sample_seed})")
     print(f"makespan        {result.makespan:.1f} s  ({result.fidelity})")

@@ -3,7 +3,9 @@
 Each AeHRL variant is tested against its HRL and AtHRL ablations (same number of options) and
 against the baselines RA and AtRL with Welch's two-sided t-test on the per-context expected scores,
 starred as in the paper. Non-learning references (greedy, local_search) are extra rows with every
-model's ratio to local_search. Output: ``comparison.md``, ``comparison.csv`` and ``comparison.png``.
+model's ratio to local_search, and every row has its mean ratio to the scenario's upper bound on
+each context's score (where the reports carry one). Output: ``comparison.md``, ``comparison.csv``
+and ``comparison.png``.
 """
 
 from __future__ import annotations
@@ -83,7 +85,8 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
                "normalised": s["normalised_mean"], "sampled": s["sampled_mean"], "sampled_std": s["sampled_std"],
                "makespan": s["makespan_mean"],
                "ms_per_plan": s["ms_per_plan"],
-               "ratio_to_local_search": (s["aps"] / ref_aps) if ref_aps else None, "tests": {}}
+               "ratio_to_local_search": (s["aps"] / ref_aps) if ref_aps else None,
+               "bound": s.get("bound_mean"), "ratio_to_bound": s.get("ratio_to_bound"), "tests": {}}
         m = _FAMILY.match(label)
         if m and m.group(1) == "AeHRL":
             n = m.group(2)
@@ -116,21 +119,34 @@ def _test_cell(row: dict[str, Any], other: str) -> str:
     return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g}{pair})"
 
 
+def mean_bound(rows: list[dict[str, Any]]) -> float | None:
+    """The mean upper bound of the contexts (the same for every row that has one: same contexts)."""
+    return next((r["bound"] for r in rows if r.get("bound") is not None), None)
+
+
+def _cell(value: float | None, fmt: str) -> str:
+    return "" if value is None else format(value, fmt)
+
+
 def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
     tests = ["RA", "AtRL", "HRLn", "AtHRLn"]
-    head = ("| model | seeds | APS ± std | normalised | sampled ± std | makespan (s) | ms / plan | "
+    head = ("| model | seeds | APS ± std | ÷ bound | normalised | sampled ± std | makespan (s) | ms / plan | "
             "÷ local_search | " + " | ".join(f"vs {t}" for t in tests) + " |")
-    lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; Welch two-sided t-tests of each "
-             "AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001); "
+    bound = mean_bound(rows)
+    about = ("no upper bound (the reports carry none)" if bound is None else
+             f"upper bound on the score {bound:.1f} (mean over the contexts; ÷ bound: score / bound per "
+             "context, averaged)")
+    lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; {about}; Welch two-sided t-tests "
+             "of each AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001); "
              "paired p: a paired t-test on the same contexts, beside it, not starred.", "",
-             head, "|" + "---|" * (8 + len(tests))]
+             head, "|" + "---|" * (9 + len(tests))]
     for row in rows:
         m = _FAMILY.match(row["model"])
         n = m.group(2) if m else ""
         cells = [_test_cell(row, t.replace("n", n) if t.endswith("n") else t) for t in tests]
-        ratio = f"{row['ratio_to_local_search']:.3f}" if row["ratio_to_local_search"] is not None else ""
+        ratio, to_bound = _cell(row["ratio_to_local_search"], ".3f"), _cell(row.get("ratio_to_bound"), ".3f")
         lines.append(f"| {row['model']} | {row.get('seeds', 1)} | {row['aps']:.1f} ± {row['aps_std']:.1f} | "
-                     f"{row['normalised']:.3f} | {row['sampled']:.1f} ± {row['sampled_std']:.1f} | "
+                     f"{to_bound} | {row['normalised']:.3f} | {row['sampled']:.1f} ± {row['sampled_std']:.1f} | "
                      f"{row['makespan']:.0f} | {row['ms_per_plan']:.1f} | {ratio} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
@@ -152,11 +168,13 @@ def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str,
             writer = csv.writer(fh)
             tests = sorted({t for r in rows for t in r["tests"]})
             writer.writerow(["model", "aps", "aps_std", "normalised", "sampled", "sampled_std", "makespan",
-                             "ms_per_plan", "ratio_to_local_search"] + [f"p_vs_{t}" for t in tests]
+                             "ms_per_plan", "ratio_to_local_search", "ratio_to_bound", "bound"]
+                            + [f"p_vs_{t}" for t in tests]
                             + [f"stars_vs_{t}" for t in tests] + [f"p_paired_vs_{t}" for t in tests])
             for r in rows:
                 writer.writerow([r["model"], r["aps"], r["aps_std"], r["normalised"], r["sampled"], r["sampled_std"],
-                                 r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"]]
+                                 r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"],
+                                 r["ratio_to_bound"], r["bound"]]
                                 + [r["tests"].get(t, {}).get("p", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("stars", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("p_paired", "") for t in tests])

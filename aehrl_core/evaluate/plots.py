@@ -294,7 +294,8 @@ def family(label: str) -> str:
 def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str = "") -> Picture:
     """The paper's Fig. 4: APS per model with its standard deviation; AeHRL bars carry their stars vs RA and AtRL.
 
-    ``rows`` come from :func:`aehrl_core.evaluate.compare.comparison_rows`.
+    ``rows`` come from :func:`aehrl_core.evaluate.compare.comparison_rows`. Where they carry the
+    scenario's upper bound, its mean over the contexts is a dashed line: the room left above each bar.
     """
     plt = _pyplot()
     from matplotlib.patches import Patch
@@ -318,13 +319,18 @@ def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str
             ax.text(x, h + e if h >= 0 else h - e, annotations[label], ha="center",
                     va="bottom" if h >= 0 else "top", fontsize=8)
     ax.axhline(0, color="black", lw=0.6)
+    bound = next((float(r["bound"]) for r in rows if r.get("bound") is not None), None)
+    if bound is not None:
+        ax.axhline(bound, color="black", ls="--", lw=1.0, label=f"upper bound (mean) {bound:.1f}")
     ax.set_xticks(list(xs), labels, rotation=30, ha="right")
     ax.set_ylabel("APS (mean expected score)")
     ax.set_title(title)
     ax.margins(y=0.15)
     present = [f for f in FAMILY_COLOURS if f in families]
-    ax.legend(handles=[Patch(color=FAMILY_COLOURS[f], label=f) for f in present], fontsize=8, frameon=False)
+    bound_line = ax.get_legend_handles_labels()[0]  # the bound's line, when drawn
+    ax.legend(handles=[Patch(color=FAMILY_COLOURS[f], label=f) for f in present] + bound_line, fontsize=8,
+              frameon=False)
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return Picture(_save(fig, path), {"labels": labels, "heights": heights, "errors": errors,
-                                      "annotations": annotations})
+                                      "annotations": annotations, "bound": bound})

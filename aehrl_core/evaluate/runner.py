@@ -3,8 +3,10 @@
 Contenders are trained checkpoints (greedy decoding; ``--samples N`` adds a best-of-N row) and
 registered baselines (``random`` is the paper's RA, with a fixed seed; ``local_search@8000`` sets a
 search budget). Every plan is simulated in full: expected score (APS), normalised score, one sampled
-score per context (the same draw seed for every contender on a context), makespan, and the time
-it took to plan. Finished contexts are appended to ``OUT.parts/`` as they come, so an interrupted
+score per context (the same draw seed for every contender on a context), makespan, the time
+it took to plan, and the scenario's upper bound on any plan's score there (its optional
+``upper_bound(context)`` hook; the summary's ``ratio_to_bound`` is score / bound averaged over the
+contexts). Finished contexts are appended to ``OUT.parts/`` as they come, so an interrupted
 evaluation resumes where it stopped.
 """
 
@@ -25,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.stats import mean_std
 
 FORMAT = "aehrl-evaluation/1"
@@ -124,7 +127,7 @@ def _baseline_job(args) -> tuple[int, dict[str, float]]:
 def _score(scenario, context, plan, seed: int, index: int, seconds: float) -> dict[str, float]:
     result = scenario.simulate(context, plan, seed=sample_seed(seed, index))
     return {"expected": result.expected, "normalised": result.normalised, "sampled": result.sampled,
-            "makespan": result.makespan, "seconds": seconds}
+            "makespan": result.makespan, "seconds": seconds, "bound": upper_bound(scenario, context)}
 
 
 def _learned_rows(contender: Contender, scenario, seed: int, todo: list[int], chunk: int = 50):
@@ -193,6 +196,9 @@ def evaluate(specs: Sequence[str], scenario: Any = "setting_a", *, episodes: int
                     bar.update(1)
             bar.close()
             per_context = {m: [rows[n][m] for n in range(episodes)] for m in METRICS}
+            bounds = [rows[n].get("bound") for n in range(episodes)]  # none: no hook, or parts from before it
+            if all(b is not None for b in bounds):
+                per_context["bound"] = bounds
             results.append(ContenderResult(contender, summarise(per_context), per_context))
     finally:
         if pool is not None:
@@ -220,12 +226,20 @@ def evaluate(specs: Sequence[str], scenario: Any = "setting_a", *, episodes: int
 
 
 def summarise(per_context: dict[str, list[float]]) -> dict[str, float]:
+    """The report's summary of one contender; ``bound_mean`` and ``ratio_to_bound`` only where bounds are known."""
     aps, aps_std = mean_std(per_context["expected"])
     sampled, sampled_std = mean_std(per_context["sampled"])
-    return {"aps": aps, "aps_std": aps_std, "normalised_mean": float(np.mean(per_context["normalised"])),
-            "sampled_mean": sampled, "sampled_std": sampled_std,
-            "makespan_mean": float(np.mean(per_context["makespan"])),
-            "ms_per_plan": 1000.0 * float(np.mean(per_context["seconds"]))}
+    summary = {"aps": aps, "aps_std": aps_std, "normalised_mean": float(np.mean(per_context["normalised"])),
+               "sampled_mean": sampled, "sampled_std": sampled_std,
+               "makespan_mean": float(np.mean(per_context["makespan"])),
+               "ms_per_plan": 1000.0 * float(np.mean(per_context["seconds"]))}
+    bounds = per_context.get("bound")
+    if bounds:
+        summary["bound_mean"] = float(np.mean(bounds))
+        ratios = bound_ratios(per_context["expected"], bounds)
+        if ratios:
+            summary["ratio_to_bound"] = float(np.mean(ratios))
+    return summary
 
 
 def machine() -> dict[str, Any]:
