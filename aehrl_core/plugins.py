@@ -110,6 +110,23 @@ class _Bound:
         self.registry.add(name, item, plugin=self.plugin)
 
 
+def _load_entry_points(pm: pluggy.PluginManager) -> None:
+    """pluggy's ``load_setuptools_entrypoints``, one entry point at a time so an import failure names its plugin."""
+    import importlib.metadata
+
+    for dist in importlib.metadata.distributions():
+        for ep in dist.entry_points:
+            if ep.group != PROJECT or pm.has_plugin(ep.name) or pm.is_blocked(ep.name):
+                continue
+            try:
+                pm.load_setuptools_entrypoints(PROJECT, name=ep.name)
+            except Exception as exc:
+                cause = " ".join(f"{type(exc).__name__}: {exc}".split())
+                raise RegistryError(
+                    f"plugin '{ep.name}' ({dist.metadata['Name']} {dist.version}, entry point '{ep.value}') failed "
+                    f"to import: {cause}; fix or uninstall it, or skip it with {DISABLE_ENV}={ep.name}") from exc
+
+
 def build_plugin_manager(*, load_entry_points: bool = True, extra: tuple[object, ...] = ()) -> pluggy.PluginManager:
     """A new plugin manager: specs, block list, ``aehrl`` entry points, built-ins, check."""
     pm = pluggy.PluginManager(PROJECT)
@@ -117,7 +134,7 @@ def build_plugin_manager(*, load_entry_points: bool = True, extra: tuple[object,
     for name in filter(None, (n.strip() for n in os.environ.get(DISABLE_ENV, "").split(","))):
         pm.set_blocked(name)
     if load_entry_points:
-        pm.load_setuptools_entrypoints(PROJECT)
+        _load_entry_points(pm)
     import importlib
 
     for module_name in BUILTIN_MODULES:

@@ -107,3 +107,25 @@ def test_installed_plugin_appears_and_is_usable(quadruped_site, tmp_path):
     # without the plugin the same files are rejected with a pointed error
     assert_one_line_error(run_cli("validate", scenario), "robot_types[2]", "unknown robot type 'quadruped'")
     assert_one_line_error(run_cli("simulate", ctx, plan), ".type", "unknown robot type 'quadruped'")
+
+
+def _broken_plugin(site) -> None:
+    """An installed distribution ``aehrl-broken-ep 0.1`` whose ``aehrl`` entry point fails to import."""
+    info = site / "aehrl_broken_ep-0.1.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: aehrl-broken-ep\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[aehrl]\nbroken = aehrl_broken_ep\n")
+    (site / "aehrl_broken_ep.py").write_text("import no_such_module_xyz  # a dependency that is not installed\n")
+
+
+def test_plugin_whose_entry_point_fails_to_import_is_named_in_one_line(tmp_path, monkeypatch):
+    _broken_plugin(tmp_path)
+    env = {"PYTHONPATH": str(tmp_path)}
+    assert_one_line_error(run_cli("plugins", env=env), "aehrl plugins:", "plugin 'broken'", "aehrl-broken-ep 0.1",
+                          "No module named 'no_such_module_xyz'", "AEHRL_DISABLED_PLUGINS=broken")
+    # the API raises the typed error; the block list the message names does switch it off
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(RegistryError, match="plugin 'broken'.*failed to import"):
+        build_plugin_manager()
+    monkeypatch.setenv("AEHRL_DISABLED_PLUGINS", "broken")
+    assert "uav" in Plugins(build_plugin_manager()).robot_types.names()
