@@ -78,8 +78,8 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
         if problem := plugins.baselines.problem(name):
             hint = "" if path.suffix or "/" not in spec else f" ({spec} is not a checkpoint directory)"
             raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a baseline: {problem}{hint}")
-        if budget and not budget.isdigit():
-            raise AehrlError(f"'{spec}': the budget after @ must be a whole number of simulator calls")
+        if budget and (not budget.isdigit() or int(budget) < 1):
+            raise AehrlError(f"'{spec}': the budget after @ must be a whole number of simulator calls, at least 1")
         label = LABELS.get(name, name) + (f"@{budget}" if budget else "")
         out.append(Contender(label, "baseline", name, budget=int(budget) if budget else None))
     seen: dict[str, int] = {}

@@ -1,0 +1,85 @@
+"""``aehrl evaluate`` and ``aehrl compare`` on bad input: exit 2, one line naming what is wrong.
+
+One real subprocess per command (what a user runs); the other cases go through the same ``main()``
+in-process, which is what the subprocess runs, without paying torch's import each time.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+from helpers import assert_one_line_error, run_cli
+
+QUICK = ["--episodes", "2", "--no-tracking", "--quiet"]
+
+
+def run_main(capsys, *args) -> subprocess.CompletedProcess:
+    from aehrl_core.cli import main
+
+    try:
+        code = main([str(a) for a in args])
+    except SystemExit as exc:  # argparse errors
+        code = exc.code
+    out, err = capsys.readouterr()
+    return subprocess.CompletedProcess(args, code, out, err)
+
+
+def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):
+    proc = run_cli("evaluate", "randm", *QUICK, cwd=tmp_path)
+    assert_one_line_error(proc, "aehrl evaluate:", "'randm'", "did you mean 'random'")
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["no-such-checkpoint", *QUICK], ["'no-such-checkpoint'", "neither a checkpoint directory nor a baseline"]),
+    (["local_search@x", *QUICK], ["'local_search@x'", "whole number"]),
+    (["local_search@0", *QUICK], ["'local_search@0'", "at least 1"]),  # was a ValueError traceback
+    (["random", "--episodes", "0", "--no-tracking"], ["--episodes"]),
+    (["random", "--episodes", "x", "--no-tracking"], ["--episodes", "invalid int value: 'x'"]),
+    (["random", "--seed", "-1", "--no-tracking"], ["--seed"]),
+    (["random", "--samples", "0", "--no-tracking"], ["--samples must be at least 1"]),
+    (["random", "--scenario", "setting_z", *QUICK], ["setting_z", "setting_a, setting_b, setting_c"]),
+    (["random", "--out", "a-file/report.json", *QUICK], ["--out", "a-file"]),
+    (["random", "--typo", *QUICK], ["unrecognized arguments: --typo"]),
+])
+def test_evaluate_bad_input(capsys, tmp_path, monkeypatch, args, fragments):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a-file").write_text("")
+    proc = run_main(capsys, "evaluate", *args)
+    assert_one_line_error(proc, *fragments)
+    assert [p.name for p in tmp_path.iterdir()] == ["a-file"]  # no report, no evaluations/ folder
+
+
+def test_compare_missing_report_in_a_subprocess(tmp_path):
+    proc = run_cli("compare", tmp_path / "missing.json", "--out", tmp_path / "out")
+    assert_one_line_error(proc, "aehrl compare:", "missing.json")
+    assert not list((tmp_path / "out").glob("*"))
+
+
+@pytest.mark.parametrize("name, text, fragments", [
+    ("not-json.json", "not json", ["not-json.json", "not a readable evaluation report"]),
+    ("other.json", json.dumps({"format": "something-else/1"}), ["other.json", "not an aehrl-evaluation/1 file"]),
+    ("list.json", "[]", ["list.json"]),
+])
+def test_compare_bad_report(capsys, tmp_path, monkeypatch, name, text, fragments):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / name).write_text(text)
+    proc = run_main(capsys, "compare", name, "--out", "out")
+    assert_one_line_error(proc, "aehrl compare:", *fragments)
+    assert not list(tmp_path.glob("out/*"))  # no table, CSV or chart
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["report.json"], ["the following arguments are required: --out"]),
+    (["report.json", "--out", "a-file"], ["--out a-file", "not a folder"]),
+])
+def test_compare_bad_arguments(capsys, tmp_path, monkeypatch, args, fragments):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a-file").write_text("")
+    (tmp_path / "report.json").write_text("{}")
+    proc = run_main(capsys, "compare", *args)
+    assert_one_line_error(proc, *fragments)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "report.json"]
