@@ -87,6 +87,7 @@ def quadruped_site(tmp_path_factory):
     return target
 
 
+@pytest.mark.slow  # pip install + six CLI subprocesses: ~23 s
 def test_installed_plugin_appears_and_is_usable(quadruped_site, tmp_path):
     env = {"PYTHONPATH": str(quadruped_site)}
     listing = run_cli("plugins", env=env)
