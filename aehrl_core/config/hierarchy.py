@@ -58,6 +58,9 @@ class HierarchyConfig(StrictModel):
     options: list[OptionConfig] = Field(min_length=1, description="executed in this order")
     trainer: PartSpec = Field(PartSpec(type="ppo"),
                               description="{type: ppo, ...params}; see docs/hierarchies.md for the parameters")
+    paper: bool = Field(False, description="the paper's network exactly: no pre-LN tokens, no A_pre in the Keys, "
+                                           "no plan-state, no scaled sum in entity rows, no time-aware loads, "
+                                           "context order (SPEC 8)")
 
     @model_validator(mode="after")
     def _cross_checks(self, info: ValidationInfo) -> HierarchyConfig:
@@ -95,7 +98,12 @@ class HierarchyConfig(StrictModel):
                     raise LocatedValueError(("options", n, "fields", m),
                                             f"field '{field}' is already filled by options[{a}] ({self.options[a].name})")
                 where[field] = (n, m)
-            encoder, _ = resolve(option.encoder, plugins.encoders, ("options", n, "encoder"))
+            encoder, params = resolve(option.encoder, plugins.encoders, ("options", n, "encoder"))
+            heads = getattr(params, "heads", None)
+            if heads and getattr(params, "head_dim", None) is None and self.embedding.d % heads:
+                raise LocatedValueError(("options", n, "encoder", "heads"),
+                                        f"{heads} heads do not divide the embedding width d={self.embedding.d}: "
+                                        f"use a divisor of {self.embedding.d} or set head_dim")
             resolve(option.policy, plugins.policies, ("options", n, "policy"))
             uses = getattr(encoder, "uses_predecessors", False)
             if uses and not option.predecessors:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -17,13 +17,15 @@ ATTRIBUTES = ("humans", "robots", "tasks")
 class ContextBatch:
     """Per-entity features and task positions.
 
-    Shapes: humans (B, k, h), robots (B, i, r), tasks (B, j, w), task_xy (B, j, 2) in area units.
+    Shapes: humans (B, k, h), robots (B, i, r), tasks (B, j, w), task_xy (B, j, 2) in area units;
+    plan_inputs[name] (B, ...): what the scenario's plan-state hook reads (empty without one).
     """
 
     humans: torch.Tensor
     robots: torch.Tensor
     tasks: torch.Tensor
     task_xy: torch.Tensor
+    plan_inputs: dict[str, torch.Tensor] = field(default_factory=dict)
 
     @property
     def size(self) -> int:
@@ -36,16 +38,19 @@ class ContextBatch:
     def attribute(self, name: str) -> torch.Tensor:
         return getattr(self, name)
 
+    def _map(self, fn) -> ContextBatch:
+        return ContextBatch(*(fn(t) for t in (self.humans, self.robots, self.tasks, self.task_xy)),
+                            {k: fn(v) for k, v in self.plan_inputs.items()})
+
     def index(self, rows: torch.Tensor | slice) -> ContextBatch:
-        return ContextBatch(self.humans[rows], self.robots[rows], self.tasks[rows], self.task_xy[rows])
+        return self._map(lambda t: t[rows])
 
     def repeat(self, n: int) -> ContextBatch:
         """Each context ``n`` times in a row (``b0 b0 b1 b1 ...``), for several samples per context."""
-        return ContextBatch(*(t.repeat_interleave(n, dim=0) for t in
-                              (self.humans, self.robots, self.tasks, self.task_xy)))
+        return self._map(lambda t: t.repeat_interleave(n, dim=0))
 
     def to(self, device: torch.device | str) -> ContextBatch:
-        return ContextBatch(*(t.to(device) for t in (self.humans, self.robots, self.tasks, self.task_xy)))
+        return self._map(lambda t: t.to(device))
 
     @classmethod
     def from_contexts(cls, scenario, contexts: Sequence[Context]) -> ContextBatch:
@@ -56,4 +61,6 @@ class ContextBatch:
         stack = {a: torch.from_numpy(np.stack([f[a] for f in feats])) for a in ATTRIBUTES}
         xy = torch.tensor([[(t.x / c.area[0], t.y / c.area[1]) for t in c.tasks] for c in contexts],
                           dtype=torch.float32)
-        return cls(stack["humans"], stack["robots"], stack["tasks"], xy)
+        hook = getattr(scenario, "plan_inputs", None)
+        inputs = {k: torch.from_numpy(v) for k, v in hook(contexts).items()} if hook is not None else {}
+        return cls(stack["humans"], stack["robots"], stack["tasks"], xy, inputs)

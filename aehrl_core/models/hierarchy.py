@@ -4,6 +4,12 @@ the decisions of the options it names as predecessors (SPEC 6).
 Each option owns its recurrent embedding, its encoder, its intra-option policy and its value head
 on ``c_w``. The returned :class:`PolicyOut` carries what PPO needs: per-option log-probabilities and
 entropies per decision, and per-option values.
+
+When the scenario has a plan-state hook (SPEC 6.6) and the hierarchy is not ``paper: true``, an
+option with predecessors gets the plan-state of every decision above it (in ``A_pre`` and in its
+decoder's running loads); an option without predecessors (the first one, AtHRL's, HRL's, AtRL's)
+gets only what the context alone implies (its decoder's job estimates): it stays blind to upper
+decisions. Plan-states are inputs, not learned: a rollout returns them for PPO's update to reuse.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ from aehrl_core.domain.plan import Plan
 from aehrl_core.models.action_embedding import ActionEmbedding
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.embedding import RecurrentEmbedding
+from aehrl_core.models.plan_state import PlanState
 from aehrl_core.models.shapes import check
 from aehrl_core.plugins import Plugins
 
@@ -36,16 +43,20 @@ class PolicyOut:
     entropy: list[torch.Tensor]
     values: torch.Tensor
     attention: dict[str, dict[str, torch.Tensor]] | None = None
+    plans: list[PlanState | None] | None = None  #: per option, the plan-state it saw (reused by PPO's update)
 
 
 class Option(nn.Module):
     """One option: embedding -> (A_pre) -> encoder -> intra-option policy, plus its value head."""
 
-    def __init__(self, name, fields, predecessor_fields, embedding, encoder, policy, d: int) -> None:
+    def __init__(self, name, fields, predecessor_fields, embedding, encoder, policy, d: int, *,
+                 plan_dims: dict[str, int] | None, paper: bool) -> None:
         super().__init__()
         self.name, self.fields, self.predecessor_fields = name, fields, predecessor_fields
         self.embedding, self.encoder, self.policy = embedding, encoder, policy
-        self.action = ActionEmbedding(predecessor_fields, d) if predecessor_fields else None
+        self.action = ActionEmbedding(predecessor_fields, d, plan_dims=plan_dims, paper=paper) \
+            if predecessor_fields else None
+        self.sees_plan = self.action is not None and bool(plan_dims)
         self.value = nn.Sequential(nn.Linear(d, d), nn.Tanh(), nn.Linear(d, 1))
 
 
@@ -59,14 +70,19 @@ class HierarchicalPolicy(nn.Module):
         d = config.embedding.d
         by_name = {f.name: f for f in scenario.decision_fields}
         dims = scenario.feature_dims()
+        self.plan_hook = None if config.paper else getattr(scenario, "plan_state", None)
+        plan_dims = scenario.plan_state_dims() if self.plan_hook is not None else None
         options, owner = [], {}
         for n, opt in enumerate(config.options):
             enc_cls, enc_cfg = resolve(opt.encoder, plugins.encoders, ("options", n, "encoder"))
             pol_cls, pol_cfg = resolve(opt.policy, plugins.policies, ("options", n, "policy"))
+            if config.paper:  # the paper's network exactly: every extension off
+                enc_cfg, pol_cfg = _paper(enc_cfg, pre_norm=False, action_keys=False), \
+                    _paper(pol_cfg, time_loads=False, order="context")
             fields = [by_name[f] for f in opt.fields]
             preds = [by_name[f] for p in opt.predecessors for f in config.options[owner[p]].fields]
             options.append(Option(opt.name, fields, preds, RecurrentEmbedding(dims, d), enc_cls(d, enc_cfg),
-                                  pol_cls(d, fields, pol_cfg), d))
+                                  pol_cls(d, fields, pol_cfg), d, plan_dims=plan_dims, paper=config.paper))
             owner[opt.name] = n
         self.options = nn.ModuleList(options)
 
@@ -74,26 +90,45 @@ class HierarchicalPolicy(nn.Module):
     def option_names(self) -> list[str]:
         return [o.name for o in self.options]
 
+    def _plan_state(self, batch: ContextBatch, decisions: dict[str, torch.Tensor],
+                    previous: PlanState | None = None) -> PlanState | None:
+        if self.plan_hook is None or not batch.plan_inputs:
+            return None
+        with torch.no_grad():
+            return self.plan_hook(batch.plan_inputs, dict(decisions), previous)
+
     def forward(self, batch: ContextBatch, actions: dict[str, torch.Tensor] | None = None, *,
                 greedy: bool = False, generator: torch.Generator | None = None,
-                return_attention: bool = False) -> PolicyOut:
+                return_attention: bool = False, plans: list[PlanState | None] | None = None) -> PolicyOut:
+        """Decode (or, given ``actions``, score) a batch; ``plans`` are a rollout's plan-states, reused."""
         decisions: dict[str, torch.Tensor] = {}
-        logps, ents, values, attention = [], [], [], {}
-        for option in self.options:
+        logps, ents, values, attention, seen = [], [], [], {}, []
+        blind = last = None
+        for n, option in enumerate(self.options):
             x = option.embedding(batch)
+            if plans is not None:
+                plan = plans[n]
+            elif option.sees_plan:
+                plan = last = self._plan_state(batch, decisions, last)
+            else:  # what the context alone implies, the same for every blind option
+                blind = blind if blind is not None else self._plan_state(batch, {})
+                plan = blind
+            seen.append(plan)
             a_pre = None
             if option.action is not None:
-                a_pre = option.action(x, {f.name: decisions[f.name] for f in option.predecessor_fields})
+                a_pre = option.action(x, {f.name: decisions[f.name] for f in option.predecessor_fields},
+                                      plan if option.sees_plan else None)
             enc = option.encoder(x, a_pre, return_attention=return_attention)
             given = {f.name: actions[f.name] for f in option.fields} if actions is not None else None
-            out = option.policy(enc.c, enc.c_w, batch.task_xy, given, greedy=greedy, generator=generator)
+            out = option.policy(enc.c, enc.c_w, batch.task_xy, given, plan=plan, greedy=greedy, generator=generator)
             decisions.update(out.actions)
             logps.append(out.logp)
             ents.append(out.entropy)
             values.append(check(option.value(enc.c_w).squeeze(-1), batch.size, name=f"value[{option.name}]"))
             if return_attention and enc.attention is not None:
                 attention[option.name] = enc.attention
-        return PolicyOut(decisions, logps, ents, torch.stack(values, dim=1), attention if return_attention else None)
+        return PolicyOut(decisions, logps, ents, torch.stack(values, dim=1), attention if return_attention else None,
+                         seen)
 
     def plans(self, contexts: Sequence[Context], actions: dict[str, torch.Tensor]) -> list[Plan]:
         """Plans in the SPEC format for the decoded ``actions``."""
@@ -105,6 +140,13 @@ class HierarchicalPolicy(nn.Module):
         """Per context, the index arrays the scenario's fast simulator takes."""
         arrays = {f: a.cpu().numpy() for f, a in actions.items()}
         return [{f: arrays[f][n] for f in arrays} for n in range(next(iter(arrays.values())).shape[0])]
+
+
+def _paper(config, **off):
+    """``config`` with the extensions it has switched off (a plugin's config may have none of them)."""
+    if config is None:
+        return None
+    return config.model_copy(update={k: v for k, v in off.items() if k in type(config).model_fields})
 
 
 def build_policy(config: HierarchyConfig, scenario, plugins: Plugins, *, seed: int) -> HierarchicalPolicy:

@@ -8,8 +8,13 @@ conditioned on the fields chosen before it there.
 
 Running loads (LEARNING-NOTES: they help the decoder) enter the candidates' keys: how many of this
 option's earlier POIs chose the candidate (scaled by candidates / POIs) and, for robots, the distance
-from this POI to the centroid of, and to the last of, the robot's earlier POIs. They come from this
-option's own decisions only: upper options still reach it only through ``A_pre``.
+from this POI to the centroid of, and to the last of, the robot's earlier POIs. With ``time_loads``
+(SPEC 6.4; off under a hierarchy's ``paper: true``) they are in seconds where the scenario's
+plan-state estimates jobs: for a human candidate the hours this option's earlier decisions gave it,
+the busy share of its window before this POI's job and the hour at which that job would start behind
+them; for a robot also the route length so far. They come from this option's own decisions and the
+plan-state's estimates: upper options still reach it only through ``A_pre`` and that plan-state.
+With ``order: time`` the GRU walks the POIs in the plan-state's estimated image-ready order.
 
 Two paths compute the same distribution: :meth:`GRUPolicy.forward` without actions decodes step by
 step (sampling or greedy); with actions it scores them in one vectorised pass (teacher forcing,
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import torch
 from pydantic import Field
@@ -28,14 +34,19 @@ from torch import nn
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.models.candidates import FieldTokens, gather_rows
+from aehrl_core.models.plan_state import PlanState
 from aehrl_core.models.shapes import check
 
 N_LOAD = 3
+N_TIME_LOAD = 4
+HOUR = 3600.0
 
 
 class GRUPolicyConfig(StrictModel):
     logit_clip: float = Field(10.0, gt=0)  #: logits are ``clip * tanh(q.k / (sqrt(d) clip))``, a soft cap
     load_features: bool = True  #: running loads of this option's own decisions in the keys
+    time_loads: bool = True  #: loads in seconds from the plan-state's job estimates (SPEC 6.4)
+    order: Literal["context", "time"] = "context"  #: the POIs' walk: context order or estimated image-ready time
 
 
 @dataclass
@@ -47,10 +58,20 @@ class DecodeOut:
     entropy: torch.Tensor
 
 
-def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool) -> torch.Tensor:
-    """Load features before each POI from known decisions. Shapes: onehot (B, j, n), xy (B, j, 2) -> (B, j, n, 3)."""
+def _exclusive_cumsum(t: torch.Tensor) -> torch.Tensor:
+    return t.cumsum(dim=1) - t
+
+
+def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool, *, time: bool = False,
+                  job: tuple[torch.Tensor, torch.Tensor] | None = None, window_s: float = 300.0,
+                  offset: int = 0) -> torch.Tensor:
+    """Load features before each POI from known decisions, in walk order.
+
+    Shapes: onehot (B, j, n), xy (B, j, 2), job = (start, seconds) each (B, j) -> (B, j, n, 3 or 4).
+    ``offset`` candidates (the token) get no time features.
+    """
     b, j, n = onehot.shape
-    count = onehot.cumsum(dim=1) - onehot
+    count = _exclusive_cumsum(onehot)
     feats = [count * (n / j)]
     if spatial:
         here = xy.unsqueeze(2)  # (B, j, 1, 2)
@@ -64,39 +85,84 @@ def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool) -> torc
         last = torch.cat([torch.zeros_like(last[:, :1]), last[:, :-1]], dim=1).long()  # exclusive: 1-based, 0 none
         where = (last - 1).clamp(min=0).view(b, j * n, 1).expand(b, j * n, 2)
         last_xy = xy.gather(1, where).view(b, j, n, 2)
-        feats.append(((here - last_xy) ** 2).sum(-1).sqrt() * (last > 0).to(xy.dtype))
+        to_last = ((here - last_xy) ** 2).sum(-1).sqrt() * (last > 0).to(xy.dtype)
+        feats.append(to_last)
+        if time:
+            feats.append(_exclusive_cumsum(onehot * to_last))  # route length so far
+    elif time and job is not None:
+        start, seconds = job
+        busy = _exclusive_cumsum(onehot * seconds.unsqueeze(-1))  # (B, j, n) seconds before each POI
+        share = (_window(start, seconds, window_s).tril(-1) @ onehot / window_s).clamp(max=1.0)
+        begins = torch.maximum(start.unsqueeze(-1), busy)
+        mask = _entity_mask(n, offset, onehot)
+        feats += [busy / HOUR * mask, share * mask, begins / HOUR * mask]
     else:
-        feats += [torch.zeros_like(count), torch.zeros_like(count)]
+        feats += [torch.zeros_like(count)] * (N_TIME_LOAD - 1 if time else 2)
     return torch.stack(feats, dim=-1)
+
+
+def _window(start: torch.Tensor, seconds: torch.Tensor, window_s: float) -> torch.Tensor:
+    """[t, u]: seconds of job u inside the window before job t starts. Shapes: (B, j) -> (B, j, j)."""
+    end = start + seconds
+    hi, lo = start.unsqueeze(2), (start - window_s).unsqueeze(2)
+    return (torch.minimum(end.unsqueeze(1), hi) - torch.maximum(start.unsqueeze(1), lo)).clamp(min=0.0)
+
+
+def _entity_mask(n: int, offset: int, like: torch.Tensor) -> torch.Tensor:
+    mask = like.new_ones(n)
+    mask[:offset] = 0.0
+    return mask
 
 
 class _StepLoads:
     """The same features, kept up to date while decoding step by step."""
 
-    def __init__(self, b: int, n: int, j: int, spatial: bool, like: torch.Tensor) -> None:
+    def __init__(self, b: int, n: int, j: int, spatial: bool, like: torch.Tensor, *, time: bool = False,
+                 job: tuple[torch.Tensor, torch.Tensor] | None = None, window_s: float = 300.0,
+                 offset: int = 0) -> None:
         self.count = like.new_zeros(b, n)
         self.total = like.new_zeros(b, n, 2)
         self.last = like.new_zeros(b, n, 2)
-        self.spatial, self.scale = spatial, n / j
+        self.route = like.new_zeros(b, n)
+        self.spatial, self.scale, self.time, self.job = spatial, n / j, time, job
+        if time and job is not None and not spatial:
+            self.busy = like.new_zeros(b, n)
+            self.history = like.new_zeros(b, j, n)
+            self.overlap = _window(job[0], job[1], window_s).tril(-1)
+            self.window_s = window_s
+            self.mask = _entity_mask(n, offset, like)
+        self._to_last = None
 
-    def features(self, xy_t: torch.Tensor) -> torch.Tensor:
-        """Shapes: xy_t (B, 2) -> (B, n, 3)."""
+    def features(self, t: int, xy_t: torch.Tensor) -> torch.Tensor:
+        """Shapes: xy_t (B, 2) -> (B, n, 3 or 4)."""
         f0 = self.count * self.scale
-        if not self.spatial:
-            return torch.stack([f0, torch.zeros_like(f0), torch.zeros_like(f0)], dim=-1)
-        has = (self.count > 0).to(xy_t.dtype)
-        here = xy_t.unsqueeze(1)
-        centroid = self.total / self.count.clamp(min=1.0).unsqueeze(-1)
-        f1 = ((here - centroid) ** 2).sum(-1).sqrt() * has
-        f2 = ((here - self.last) ** 2).sum(-1).sqrt() * has
-        return torch.stack([f0, f1, f2], dim=-1)
+        zero = torch.zeros_like(f0)
+        if self.spatial:
+            has = (self.count > 0).to(xy_t.dtype)
+            here = xy_t.unsqueeze(1)
+            centroid = self.total / self.count.clamp(min=1.0).unsqueeze(-1)
+            f1 = ((here - centroid) ** 2).sum(-1).sqrt() * has
+            self._to_last = ((here - self.last) ** 2).sum(-1).sqrt() * has
+            extra = [self.route] if self.time else []
+            return torch.stack([f0, f1, self._to_last, *extra], dim=-1)
+        if self.time and self.job is not None:
+            start, _ = self.job
+            share = ((self.overlap[:, t].unsqueeze(1) @ self.history).squeeze(1) / self.window_s).clamp(max=1.0)
+            begins = torch.maximum(start[:, t].unsqueeze(-1), self.busy)
+            return torch.stack([f0, self.busy / HOUR * self.mask, share * self.mask, begins / HOUR * self.mask], -1)
+        return torch.stack([f0] + [zero] * (N_TIME_LOAD - 1 if self.time else 2), dim=-1)
 
-    def add(self, onehot: torch.Tensor, xy_t: torch.Tensor) -> None:
+    def add(self, t: int, onehot: torch.Tensor, xy_t: torch.Tensor) -> None:
         """Shapes: onehot (B, n), xy_t (B, 2)."""
         self.count = self.count + onehot
         placed = onehot.unsqueeze(-1) * xy_t.unsqueeze(1)
         self.total = self.total + placed
         self.last = torch.where(onehot.unsqueeze(-1) > 0, xy_t.unsqueeze(1).expand_as(self.last), self.last)
+        if self.spatial and self.time and self._to_last is not None:
+            self.route = self.route + onehot * self._to_last
+        if self.time and self.job is not None and not self.spatial:
+            self.busy = self.busy + onehot * self.job[1][:, t].unsqueeze(-1)
+            self.history = torch.cat([self.history[:, :t], onehot.unsqueeze(1), self.history[:, t + 1:]], 1)
 
 
 class GRUPolicy(nn.Module):
@@ -115,7 +181,8 @@ class GRUPolicy(nn.Module):
         names = [f.name for f in self.fields]
         self.query = nn.ModuleDict({f: nn.Linear(d, d) for f in names})
         self.key = nn.ModuleDict({f: nn.Linear(d, d, bias=False) for f in names})
-        self.load = nn.ModuleDict({f: nn.Linear(N_LOAD, d, bias=False) for f in names})
+        width = N_TIME_LOAD if self.config.time_loads else N_LOAD
+        self.load = nn.ModuleDict({f: nn.Linear(width, d, bias=False) for f in names})
         self.embed = nn.ModuleDict({f: nn.Linear(d, d) for f in names})
 
     def _logits(self, field: DecisionField, q: torch.Tensor, keys: torch.Tensor, loads: torch.Tensor | None
@@ -132,8 +199,8 @@ class GRUPolicy(nn.Module):
         return clip * torch.tanh(score / (math.sqrt(self.d) * clip))
 
     def forward(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, task_xy: torch.Tensor,
-                actions: dict[str, torch.Tensor] | None = None, *, greedy: bool = False,
-                generator: torch.Generator | None = None) -> DecodeOut:
+                actions: dict[str, torch.Tensor] | None = None, *, plan: PlanState | None = None,
+                greedy: bool = False, generator: torch.Generator | None = None) -> DecodeOut:
         c_ts = c["tasks"]
         b, j, d = c_ts.shape
         check(c_w, b, d, name="c_w")
@@ -143,11 +210,31 @@ class GRUPolicy(nn.Module):
         # decision embeddings of every candidate (a Linear commutes with picking a row)
         embeds = {f.name: self.embed[f.name](cands[f.name]) for f in self.fields}
         h = torch.tanh(self.h0(c_w)).unsqueeze(0)
+        jobs = {f.name: plan.jobs[f.name] for f in self.fields if plan is not None and f.name in plan.jobs} \
+            if self.config.time_loads else {}
+        window = plan.window_s if plan is not None else 300.0
+        walk = None
+        if self.config.order == "time" and plan is not None:  # walk in estimated image-ready order
+            walk = torch.argsort(plan.ready, dim=1, stable=True)
+            c_ts, task_xy = _take(c_ts, walk), _take(task_xy, walk)
+            jobs = {f: (_take(s, walk), _take(t, walk)) for f, (s, t) in jobs.items()}
+            if actions is not None:
+                actions = {f: _take(a, walk) for f, a in actions.items()}
         if actions is not None:
-            return self._score(c_ts, c_w, task_xy, cands, keys, embeds, h, actions)
-        return self._decode(c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator)
+            out = self._score(c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, window)
+        else:
+            out = self._decode(c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, window)
+        if walk is None:
+            return out
+        back = torch.argsort(walk, dim=1)
+        return DecodeOut({f: _take(a, back) for f, a in out.actions.items()}, _take(out.logp, back),
+                         _take(out.entropy, back))
 
-    def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions) -> DecodeOut:
+    def _loads_of(self, f: DecisionField, jobs, window: float):
+        return {"time": self.config.time_loads, "job": jobs.get(f.name), "window_s": window,
+                "offset": 1 if f.token else 0}
+
+    def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, window) -> DecodeOut:
         b, j, d = c_ts.shape
         chosen = {}
         for f in self.fields:
@@ -162,17 +249,18 @@ class GRUPolicy(nn.Module):
             loads = None
             if self.config.load_features:
                 onehot = nn.functional.one_hot(actions[f.name], n).to(c_ts.dtype)
-                loads = teacher_loads(onehot, task_xy, f.candidates == "robots")
+                loads = teacher_loads(onehot, task_xy, f.candidates == "robots", **self._loads_of(f, jobs, window))
             logp_all = torch.log_softmax(self._logits(f, q, keys[f.name], loads), dim=-1)
             logps.append(logp_all.gather(-1, actions[f.name].unsqueeze(-1)).squeeze(-1))
             ents.append(-(logp_all.exp() * logp_all).sum(-1))
             q = q + chosen[f.name]
         return DecodeOut(dict(actions), torch.stack(logps, -1), torch.stack(ents, -1))
 
-    def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator) -> DecodeOut:
+    def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, window) -> DecodeOut:
         b, j, d = c_ts.shape
         rows = torch.arange(b, device=c_ts.device)
-        loads = {f.name: _StepLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", c_ts)
+        loads = {f.name: _StepLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", c_ts,
+                                    **self._loads_of(f, jobs, window))
                  for f in self.fields} if self.config.load_features else None
         out = {f.name: [] for f in self.fields}
         logps, ents = [], []
@@ -183,7 +271,7 @@ class GRUPolicy(nn.Module):
             lp_t, en_t = [], []
             for f in self.fields:
                 xy_t = task_xy[:, t]
-                feats = loads[f.name].features(xy_t) if loads is not None else None
+                feats = loads[f.name].features(t, xy_t) if loads is not None else None
                 logp_all = torch.log_softmax(self._logits(f, q, keys[f.name], feats), dim=-1)
                 if greedy:
                     a = logp_all.argmax(-1)
@@ -195,9 +283,15 @@ class GRUPolicy(nn.Module):
                 q, step = q + e, step + e
                 out[f.name].append(a)
                 if loads is not None:
-                    loads[f.name].add(nn.functional.one_hot(a, cands[f.name].shape[1]).to(c_ts.dtype), xy_t)
+                    loads[f.name].add(t, nn.functional.one_hot(a, cands[f.name].shape[1]).to(c_ts.dtype), xy_t)
             prev = step
             logps.append(torch.stack(lp_t, -1))
             ents.append(torch.stack(en_t, -1))
         actions = {name: torch.stack(v, dim=1) for name, v in out.items()}
         return DecodeOut(actions, torch.stack(logps, 1), torch.stack(ents, 1))
+
+
+def _take(t: torch.Tensor, order: torch.Tensor) -> torch.Tensor:
+    """Rows of the POI dimension in ``order``. Shapes: t (B, j, ...), order (B, j) -> (B, j, ...)."""
+    index = order.view(*order.shape, *([1] * (t.dim() - 2))).expand_as(t)
+    return t.gather(1, index)

@@ -25,7 +25,8 @@ class PPOConfig(StrictModel):
     lr_final: float = Field(0.1, ge=0, le=1.0)  #: final learning rate as a fraction of ``lr``
     clip: float = Field(0.2, gt=0, le=10.0)
     ratio: Literal["decision", "option"] = "decision"  #: one PPO ratio per decision, or per option's whole sequence
-    entropy_coef: float = Field(0.03, ge=0)
+    entropy_coef: float = Field(0.03, ge=0)  #: entropy bonus per decision at the first iteration
+    entropy_final: float | None = Field(None, ge=0)  #: the bonus at the last iteration, linear between (None: constant)
     value_coef: float = Field(0.5, ge=0)
     max_grad_norm: float = Field(1.0, gt=0)
     normalise_advantages: bool = True

@@ -27,6 +27,14 @@ from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 from aehrl_core.train.rollout import Job, Scorer
 
 
+def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
+    """Mean entropy of an option's attention rows as a fraction of ``log F`` (1: uniform, 0: one token).
+    Shapes: maps[attribute] (B, H, n_a, F)."""
+    rows = torch.cat([w.reshape(-1, w.shape[-1]) for w in maps.values()])
+    entropy = -(rows * rows.clamp(min=1e-12).log()).sum(-1)
+    return float(entropy.mean() / math.log(rows.shape[-1]))
+
+
 def _lr_factor(config: PPOConfig, iteration: int) -> float:
     frac = min(1.0, iteration / max(1, config.iterations))
     if config.lr_schedule == "constant":
@@ -100,6 +108,7 @@ class PPOTrainer:
             "train/score_mean": float(score.mean()), "train/reward_mean": float(reward.mean()),
             "train/score_best_of_n": float(score.reshape(-1, n).max(1).mean()),
             "train/makespan_mean": float(makespan.mean()), "lr": self.optimizer.param_groups[0]["lr"],
+            "entropy_coef": self.entropy_coef(),
             "time/rollout_s": t1 - t0, "time/simulate_s": t2 - t1, "time/update_s": t3 - t2,
             "throughput/contexts_per_s": cfg.batch_contexts / (t3 - t0),
             "throughput/plans_per_s": len(reward) / (t3 - t0),
@@ -122,7 +131,8 @@ class PPOTrainer:
             for start in range(0, total, cfg.minibatch):
                 idx = order[start:start + cfg.minibatch]
                 f0 = time.perf_counter()
-                new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()})
+                plans = [None if p is None else p.index(idx) for p in roll.plans] if roll.plans else None
+                new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
                 pol = ent = 0.0
                 clipfrac = kl = 0.0
                 for o in range(len(policy.options)):
@@ -135,7 +145,7 @@ class PPOTrainer:
                     clipfrac, kl = clipfrac + float(clip_o), kl + float(kl_o)
                 vloss = value_loss(new.values.reshape(-1), rewards[idx].repeat_interleave(new.values.shape[1])) \
                     if cfg.baseline == "value" else torch.zeros((), device=self.device)
-                loss = pol - cfg.entropy_coef * ent + cfg.value_coef * vloss
+                loss = pol - self.entropy_coef() * ent + cfg.value_coef * vloss
                 f1 = time.perf_counter()
                 self.optimizer.zero_grad(set_to_none=True)
                 loss.backward()
@@ -157,6 +167,14 @@ class PPOTrainer:
         out["time/backward_s"] *= steps
         return out
 
+    def entropy_coef(self) -> float:
+        """The entropy bonus of this iteration: ``entropy_coef`` decaying linearly to ``entropy_final``."""
+        cfg = self.config
+        if cfg.entropy_final is None:
+            return cfg.entropy_coef
+        frac = min(1.0, self.iterations_done / max(1, cfg.iterations - 1))
+        return cfg.entropy_coef + (cfg.entropy_final - cfg.entropy_coef) * frac
+
     # -- validation -------------------------------------------------------------------------
     def validate(self) -> dict[str, float]:
         """Greedy plans on the fixed validation contexts ``("validation", seed, 0..V-1)``."""
@@ -165,11 +183,15 @@ class PPOTrainer:
         batch = ContextBatch.from_contexts(self.scenario, contexts).to(self.device)
         self.policy.eval()
         with torch.no_grad():
-            out = self.policy(batch, greedy=True)
+            out = self.policy(batch, greedy=True, return_attention=True)
         jobs = [Job(k, [c]) for k, c in zip(keys, self.policy.choices(out.actions))]
         rows = np.array([job[0] for job in self.scorer.score(jobs)])
-        return {"val/score_mean": float(rows[:, 0].mean()), "val/normalised_mean": float((rows[:, 0] / rows[:, 2]).mean()),
-                "val/makespan_mean": float(rows[:, 1].mean())}
+        metrics = {"val/score_mean": float(rows[:, 0].mean()),
+                   "val/normalised_mean": float((rows[:, 0] / rows[:, 2]).mean()),
+                   "val/makespan_mean": float(rows[:, 1].mean())}
+        for option, maps in (out.attention or {}).items():
+            metrics[f"val/attention_entropy/{option}"] = attention_entropy(maps)
+        return metrics
 
     # -- state ------------------------------------------------------------------------------
     def state_dict(self) -> dict:

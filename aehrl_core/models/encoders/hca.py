@@ -10,6 +10,11 @@ The projection of ``[Vf_1, Ve_1, ..., Vf_H, Ve_H]`` is computed as ``proj_f(attn
 the same linear map with its weight split into the rows that read each Value part. So with
 ``W_Ve = 0`` (or no ``A_pre``) HCA computes exactly what cross-attribute attention computes from
 the same weights -- the ablation AtHRL differs from AeHRL only by ``A_pre``.
+
+Two extensions (SPEC 6.2 and 8), on by default and off under a hierarchy's ``paper: true``:
+``pre_norm`` layer-normalises the tokens before the Q/K/V projections (the recurrent embedding's
+tokens differ across entities by a few hundredths, too little for the softmax to choose), and
+``action_keys`` adds ``A_pre W_Ke`` to the Keys, so a token can find the rows upper decisions tie to it.
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ class AttentionConfig(StrictModel):
     heads: int = Field(2, ge=1, le=64)
     head_dim: int | None = Field(None, ge=1, le=1024)  #: per-head width of Q/K and of each Value part; d/heads
     ffn_mult: int = Field(2, ge=1, le=16)  #: hidden width of the FFN, in units of d
+    pre_norm: bool = True  #: LayerNorm on the tokens before the Q/K/V projections
+    action_keys: bool = True  #: A_pre enters the Keys too (HCA only)
 
 
 class AttributeAttention(nn.Module):
@@ -49,8 +56,11 @@ class AttributeAttention(nn.Module):
         self.proj_f = nn.Linear(hd, d)
         self.w_ve = nn.Linear(d, hd, bias=False) if action_value else None
         self.proj_e = nn.Linear(hd, d, bias=False) if action_value else None
+        self.w_ke = nn.Linear(d, hd, bias=False) if action_value and config.action_keys else None
         self.ffn = nn.Sequential(nn.Linear(d, config.ffn_mult * d), nn.ReLU(), nn.Linear(config.ffn_mult * d, d))
         self.norm = nn.LayerNorm(d)
+        self.norm_q = nn.LayerNorm(d) if config.pre_norm else None
+        self.norm_kv = nn.LayerNorm(d) if config.pre_norm else None
 
     def _heads(self, t: torch.Tensor) -> torch.Tensor:
         b, n, _ = t.shape
@@ -65,11 +75,18 @@ class AttributeAttention(nn.Module):
         b, n, d = x_t.shape
         f = x_f.shape[1]
         check(x_f, b, f, d, name="x_f")
-        q, k = self._heads(self.w_q(x_t)), self._heads(self.w_k(x_f))
-        weights = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(self.dk), dim=-1)  # (B, H, n, F)
-        out = self.proj_f(self._merge(weights @ self._heads(self.w_vf(x_f))))
-        if a_pre is not None and self.w_ve is not None:
+        use_pre = a_pre is not None and self.w_ve is not None
+        if use_pre:
             check(a_pre, b, f, d, name="a_pre")
+        x_q = self.norm_q(x_t) if self.norm_q is not None else x_t
+        x_kv = self.norm_kv(x_f) if self.norm_kv is not None else x_f
+        keys = self.w_k(x_kv)
+        if use_pre and self.w_ke is not None:
+            keys = keys + self.w_ke(a_pre)
+        q, k = self._heads(self.w_q(x_q)), self._heads(keys)
+        weights = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(self.dk), dim=-1)  # (B, H, n, F)
+        out = self.proj_f(self._merge(weights @ self._heads(self.w_vf(x_kv))))
+        if use_pre:
             out = out + self.proj_e(self._merge(weights @ self._heads(self.w_ve(a_pre))))
         c_t = self.norm(self.ffn(out) + x_t)
         return check(c_t, b, n, d, name="c_t"), weights

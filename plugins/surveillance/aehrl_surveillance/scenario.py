@@ -140,6 +140,24 @@ class SurveillanceScenario:
 
         return {"humans": ft.HUMAN_DIM, "robots": ft.robot_dim(self.config.robot_types), "tasks": ft.TASK_DIM}
 
+    # -- plan-state (SPEC 6.6) ----------------------------------------------------------------
+    def plan_inputs(self, contexts: Sequence[Context]) -> dict[str, np.ndarray]:
+        """What :meth:`plan_state` reads, stacked over contexts of one team size."""
+        from aehrl_surveillance.plan_state import plan_inputs
+
+        return plan_inputs(contexts, self.robot_types)
+
+    def plan_state_dims(self) -> dict[str, int]:
+        from aehrl_surveillance.plan_state import DIMS
+
+        return dict(DIMS)
+
+    def plan_state(self, inputs, decisions, previous=None):
+        """Routes, times, image quality and human load that ``decisions`` (index tensors) imply."""
+        from aehrl_surveillance.plan_state import plan_state
+
+        return plan_state(inputs, decisions, self.config.deadline_s, previous)
+
     # -- plans ----------------------------------------------------------------------------
     def check(self, plan: Plan, context: Context, doc=None) -> IndexedPlan:
         return check_plan(plan, context, self.decision_fields, doc)
