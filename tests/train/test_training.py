@@ -28,6 +28,7 @@ def _metrics(out):
     return [{k: v for k, v in row.items() if not k.startswith(TIMED)} for row in rows]
 
 
+@pytest.mark.slow  # ~35 s on the 2-core machine
 def test_same_seed_same_losses_and_plan(tmp_path):
     runs = [ae.train_model("aehrl4", "setting_a", iterations=3, seed=5, out=tmp_path / f"r{n}", tracking=False,
                            overrides=TINY, progress=False) for n in range(2)]
@@ -81,6 +82,7 @@ def test_tampered_checkpoint_fails_safely(tmp_path, monkeypatch):
     assert not marker.exists()
 
 
+@pytest.mark.slow  # ~46 s on the 2-core machine
 def test_train_refuses_bad_input_and_overwriting(tmp_path):
     assert_one_line_error(run_cli("train", "aehrl4", "--set", "lr=-1", "--out", tmp_path / "x", "--no-tracking"),
                           "--set", "lr")
@@ -107,6 +109,7 @@ def _mlflow_history(uri, run_id, key):
     return MlflowClient(uri).get_metric_history(run_id, key)
 
 
+@pytest.mark.slow  # 60-90 s each on the 2-core machine
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_killed_run_resumes_and_logs_every_iteration_once(tmp_path, how):
     uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
