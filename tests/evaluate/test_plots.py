@@ -157,6 +157,19 @@ def test_attention_map_of_an_option_without_attention_names_those_with_it(checkp
 # --------------------------------------------------------------------------- comparison chart
 
 
+def spy_on_figure(monkeypatch) -> dict:
+    """The figure a picture function draws, caught before it is saved and closed."""
+    drawn = {}
+    save = plots._save
+
+    def spy(fig, path):
+        drawn["figure"] = fig
+        return save(fig, path)
+
+    monkeypatch.setattr(plots, "_save", spy)
+    return drawn
+
+
 def _entry(values):
     from aehrl_core.evaluate.runner import summarise
 
@@ -165,16 +178,27 @@ def _entry(values):
     return {"summary": summarise(per_context), "per_context": per_context}
 
 
-def test_comparison_chart_bars_errors_and_stars(tmp_path):
+def test_comparison_chart_bars_errors_and_stars(tmp_path, monkeypatch):
     contenders = {"RA": _entry([10.0, 20.0, 15.0, 12.0]), "AtRL": _entry([300.0, 305.0, 310.0, 290.0]),
                   "AeHRL4": _entry([400.0, 410.0, 405.0, 395.0]), "HRL4": _entry([398.0, 412.0, 400.0, 401.0])}
     rows = comparison_rows(contenders)
+    drawn = spy_on_figure(monkeypatch)
     picture = plots.comparison_chart(rows, tmp_path / "cmp.png", title="APS")
     assert_png(picture.path)
     data = picture.data
     assert data["labels"] == [r["model"] for r in rows] == ["AeHRL4", "HRL4", "AtRL", "RA"]
-    assert data["heights"] == pytest.approx([r["aps"] for r in rows])
-    assert data["errors"] == pytest.approx([r["aps_std"] for r in rows])
+    # what the figure holds, against means and sample stds (ddof = 1) by hand
+    means, stds = [402.5, 402.75, 301.25, 14.25], [6.4550, 6.2915, 8.5391, 4.3493]
+    ax = drawn["figure"].axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["AeHRL4", "HRL4", "AtRL", "RA"]
+    from matplotlib.container import BarContainer
+
+    bars = next(c for c in ax.containers if isinstance(c, BarContainer))
+    assert [b.get_height() for b in bars] == pytest.approx(means)
+    segments = bars.errorbar.lines[2][0].get_segments()
+    assert [v for (_, lo), (_, hi) in segments for v in (lo, hi)] == pytest.approx(
+        [v for m, e in zip(means, stds) for v in (m - e, m + e)], abs=1e-3)
+    assert [t.get_text() for t in ax.texts] == ["vs RA ****\nvs AtRL ****"]
     stars = rows[0]["tests"]
     assert stars["RA"]["stars"] == "****" and stars["AtRL"]["stars"] == "****"
     assert data["annotations"] == {"AeHRL4": "vs RA ****\nvs AtRL ****"}
