@@ -10,8 +10,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -23,8 +21,10 @@ from aehrl_core.config.scenario import ScenarioConfig, load_scenario_config
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import IndexedPlan, Plan
 from aehrl_core.domain.result import SimulationResult
-from aehrl_core.errors import AehrlError, ConfigError
-from aehrl_core.plugins import Plugins, default_plugins
+from aehrl_core.domain.streams import SPLITS
+from aehrl_core.errors import ArgumentError, ConfigError
+from aehrl_core.files import atomic_write
+from aehrl_core.plugins import Plugins, default_plugins, nearest
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 ScenarioLike = Any  # a scenario object, a ScenarioConfig, a path or a setting name
@@ -66,6 +66,11 @@ def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None):
 def _document(source: Any, kind: str) -> Document:
     if isinstance(source, Document):
         return source
+    if isinstance(source, str) and (source.lstrip().startswith(("{", "[")) or "\n" in source):
+        shown = " ".join(source.split())
+        raise ConfigError(f"expected a path, a dict or a {kind} model, got text that looks like JSON or YAML "
+                          f"({shown[:40]}{'...' if len(shown) > 40 else ''}): pass json.loads(text) or a file",
+                          source=f"<{kind}>")
     if isinstance(source, (str, Path)):
         return read_document(source)
     if isinstance(source, (dict, Context, Plan)):
@@ -89,20 +94,41 @@ def load_plan(source: Any, context: Context, *, scenario: ScenarioLike = None) -
     return plan, scenario.check(plan, context, doc)
 
 
+def _non_negative(name: str, value: Any) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ArgumentError(f"{name} must be a non-negative integer, got {value!r}")
+
+
+def _at_least_one(name: str, value: Any) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ArgumentError(f"{name} must be at least 1, got {value!r}")
+
+
 def simulate(context: Any, plan: Any, *, scenario: ScenarioLike = None, fidelity: str | None = None,
              seed: int | None = None) -> SimulationResult:
-    """Simulate ``plan`` on ``context`` (either may be a path, a dict or a model)."""
+    """Simulate ``plan`` on ``context`` (either may be a path, a dict or a model).
+
+    Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed`` or an unknown ``fidelity``.
+    """
+    if seed is not None:
+        _non_negative("seed", seed)
+    if fidelity is not None and fidelity not in ("kinematic", "physics"):
+        raise ArgumentError(f"unknown fidelity '{fidelity}' (known: kinematic, physics)")
     scenario = load_scenario(scenario)
     context = load_context(context, scenario=scenario)
     _, indexed = load_plan(plan, context, scenario=scenario)
-    if fidelity is not None and fidelity not in ("kinematic", "physics"):
-        raise AehrlError(f"unknown fidelity '{fidelity}' (known: kinematic, physics)")
     return scenario.simulate(context, indexed, fidelity=fidelity, seed=seed)
 
 
 def baseline(name: str, context: Any, *, scenario: ScenarioLike = None, seed: int = 0,
              budget: int | None = None) -> Plan:
-    """A plan from the registered baseline ``name`` (``random``, ``greedy``, ``local_search``, ...)."""
+    """A plan from the registered baseline ``name`` (``random``, ``greedy``, ``local_search``, ...).
+
+    Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed`` or a ``budget`` below 1.
+    """
+    _non_negative("seed", seed)
+    if budget is not None:
+        _at_least_one("budget", budget)
     scenario = load_scenario(scenario)
     context = load_context(context, scenario=scenario)
     planner = scenario.plugins.baselines.get(name)
@@ -111,21 +137,21 @@ def baseline(name: str, context: Any, *, scenario: ScenarioLike = None, seed: in
 
 def generate(scenario: ScenarioLike, *, seed: int, count: int, split: str = "evaluation",
              start: int = 0) -> Iterable[Context]:
-    """``count`` contexts of the ``split`` stream under ``seed``."""
+    """``count`` contexts of the ``split`` stream under ``seed``, drawn one at a time as they are iterated.
+
+    The arguments are checked now, not at the first ``next()``: :class:`ArgumentError` (a ``ValueError``)
+    for an unknown split or a negative seed, count or start.
+    """
+    if split not in SPLITS:
+        raise ArgumentError(f"unknown split '{split}'{nearest(str(split), list(SPLITS))} (known: {', '.join(SPLITS)})")
+    for name, value in (("seed", seed), ("count", count), ("start", start)):
+        _non_negative(name, value)
     return load_scenario(scenario).contexts(split, seed, count, start)
 
 
 def dump_data(data: Any, path: str | Path) -> None:
-    """Write JSON (``.json``) or YAML atomically: a reader never sees half a file."""
+    """Write JSON (``.json``) or YAML atomically (a reader never sees half a file), with the umask's mode."""
     path = Path(path)
     text = (json.dumps(data, indent=1) + "\n" if path.suffix.lower() == ".json"
             else yaml.safe_dump(data, sort_keys=False))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))

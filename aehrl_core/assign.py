@@ -11,7 +11,7 @@ import torch
 
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.errors import CheckpointError
+from aehrl_core.errors import ArgumentError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train import checkpoint as ck
 
@@ -43,7 +43,14 @@ class TrainedPolicy:
         return best
 
     def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0) -> list[Plan]:
-        """Plans for several contexts of one team size, decoded as one batch."""
+        """Plans for several contexts of one team size, decoded as one batch.
+
+        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples`` below 1 or a negative ``seed``.
+        """
+        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+            raise ArgumentError(f"samples must be at least 1, got {samples!r}")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ArgumentError(f"seed must be a non-negative integer, got {seed!r}")
         contexts = list(contexts)
         return [self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, self._choices(contexts, samples, seed))]
 
@@ -80,9 +87,6 @@ def load_policy(path: str | Path, *, scenario: Any = None) -> TrainedPolicy:
         scenario = load_scenario(scenario, plugins=plugins)
     weights = ck.load_tensors(directory / ck.WEIGHTS)
     policy = HierarchicalPolicy(hierarchy, scenario, plugins)
-    try:
-        policy.load_state_dict(weights)
-    except (RuntimeError, TypeError, AttributeError) as exc:
-        raise CheckpointError(f"{directory / ck.WEIGHTS}: weights do not fit {meta['model']} "
-                              f"({str(exc).splitlines()[0][:160]})") from None
+    ck.check_fits(weights, policy.state_dict(), directory / ck.WEIGHTS, meta["model"])
+    policy.load_state_dict(weights)
     return TrainedPolicy(policy, scenario, meta, directory)

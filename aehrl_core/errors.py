@@ -49,6 +49,13 @@ class RegistryError(AehrlError):
     """An unknown or duplicated registry key (a ``type:`` in YAML, a plugin part)."""
 
 
+class ArgumentError(AehrlError, ValueError):
+    """A bad argument to a command or an API function (a negative seed, a zero budget, an unknown split).
+
+    Still a ``ValueError``, as these were before they had a type of their own.
+    """
+
+
 class CheckpointError(AehrlError):
     """A checkpoint directory that is missing, incomplete or unsafe to load."""
 

@@ -30,12 +30,58 @@ os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
 
 def resolve_uri(uri: str | None) -> str:
-    """The tracking URI to use: the argument, ``$MLFLOW_TRACKING_URI``, or the SQLite default."""
+    """The tracking URI to use: the argument, ``$MLFLOW_TRACKING_URI``, or the SQLite default.
+
+    Checked without touching the store: a scheme MLflow knows, a database URL SQLAlchemy can parse,
+    a SQLite file whose folder exists. A server is checked by :func:`check_reachable`.
+    """
     uri = uri or os.environ.get("MLFLOW_TRACKING_URI") or DEFAULT_URI
-    if not uri.startswith(_SCHEMES):
+    scheme = uri.split(":", 1)[0].lower() if ":" in uri else ""
+    if not scheme or len(scheme) == 1 or scheme == "file":  # a path, C:\..., file://: MLflow's file store
         raise AehrlError(f"tracking URI '{uri}': use a database (sqlite:///mlflow.db) or an MLflow server "
                          "(http://host:port); MLflow's file store is not supported")
+    if not uri.startswith(_SCHEMES):
+        raise AehrlError(f"tracking URI '{uri}': unknown scheme '{scheme}' (use sqlite:///FILE, postgresql://, "
+                         "mysql://, mssql://, http(s)://HOST:PORT or databricks)")
+    if not uri.startswith(("http:", "https:", "databricks")):
+        from sqlalchemy.engine import make_url
+        from sqlalchemy.exc import ArgumentError
+
+        try:
+            url = make_url(uri)
+        except ArgumentError:
+            raise AehrlError(f"tracking URI '{uri}': not a database URL (SQLite is sqlite:///relative/path.db "
+                             "or sqlite:////absolute/path.db)") from None
+        if url.get_backend_name() == "sqlite" and url.database not in (None, "", ":memory:"):
+            folder = Path(url.database).expanduser().resolve().parent
+            if not folder.is_dir():
+                raise AehrlError(f"tracking URI '{uri}': folder {folder} does not exist")
     return uri
+
+
+def check_reachable(uri: str, timeout: float = 5.0) -> None:
+    """For an ``http(s)://`` URI, fail within ``timeout`` seconds unless its server accepts a connection.
+
+    MLflow's client retries an unreachable server for minutes, silently; this is asked once, up front.
+    """
+    import socket
+    from urllib.parse import urlsplit
+
+    if not uri.startswith(("http:", "https:")):
+        return
+    parts = urlsplit(uri)
+    try:
+        host, port = parts.hostname, parts.port or (443 if parts.scheme == "https" else 80)
+    except ValueError:
+        raise AehrlError(f"tracking URI '{uri}': not a valid server address (http://host:port)") from None
+    if not host:
+        raise AehrlError(f"tracking URI '{uri}': no host (http://host:port)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as exc:
+        why = f"no answer within {timeout:g} s" if isinstance(exc, TimeoutError) else \
+            (exc.strerror or type(exc).__name__).lower()
+        raise AehrlError(f"tracking server {uri} cannot be reached ({why}): start it, or use --no-tracking") from None
 
 
 def _retry(call: Callable[[], T], attempts: int = 12) -> T:
@@ -74,6 +120,7 @@ class Tracker:
         from mlflow.tracking import MlflowClient
 
         self.uri = resolve_uri(uri)
+        check_reachable(self.uri)
         self.client = MlflowClient(tracking_uri=self.uri)
         exp = _retry(lambda: self.client.get_experiment_by_name(experiment))
         if exp is None:

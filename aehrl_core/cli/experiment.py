@@ -7,28 +7,30 @@ import json
 import signal
 import sys
 
+from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
+from aehrl_core.tracking import check_reachable, resolve_uri
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate checkpoints and baselines on the same unseen contexts")
     p.add_argument("contenders", nargs="+", metavar="MODEL_OR_BASELINE",
                    help="checkpoint directories (aehrl train --out) or baselines: random, greedy, local_search[@BUDGET]")
-    p.add_argument("--scenario", default="setting_a")
-    p.add_argument("--episodes", type=int, default=500, help="evaluation contexts (default 500)")
-    p.add_argument("--seed", type=int, default=0, help="evaluation stream seed (default 0)")
+    p.add_argument("--scenario", default="setting_a", help="scenario file or name")
+    p.add_argument("--episodes", type=int, default=500, help="evaluation contexts")
+    p.add_argument("--seed", type=int, default=0, help="evaluation stream seed")
     p.add_argument("--samples", type=int, default=1, help="also report best-of-N sampling for learned models")
     p.add_argument("--out", metavar="FILE", help="report file (default: evaluations/<setting>-seed<S>-n<N>.json)")
     p.add_argument("--workers", type=int, help="processes for search baselines (default: 2)")
     p.add_argument("--json", action="store_true", help="print the summaries as JSON")
-    p.add_argument("--tracking-uri")
-    p.add_argument("--no-tracking", action="store_true")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--tracking-uri", help="MLflow store (default: sqlite:///mlflow.db here)")
+    p.add_argument("--no-tracking", action="store_true", help="do not log to MLflow")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=cmd_evaluate)
 
     p = sub.add_parser("compare", help="the paper's comparison table, CSV and bar chart from evaluation reports")
-    p.add_argument("reports", nargs="+", metavar="EVALUATION")
-    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("reports", nargs="+", metavar="EVALUATION", help="report files written by aehrl evaluate")
+    p.add_argument("--out", required=True, metavar="DIR", help="folder for the table, CSV and chart")
     p.set_defaults(handler=cmd_compare)
     add_ui(sub)
 
@@ -38,6 +40,12 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
     if args.samples < 1:
         raise AehrlError("--samples must be at least 1")
+    if args.episodes < 1 or args.seed < 0:
+        raise AehrlError("--episodes must be at least 1 and --seed non-negative")
+    if args.out:
+        writable(args.out)
+    if not args.no_tracking:  # before the evaluation (minutes of local search), not after it
+        check_reachable(resolve_uri(args.tracking_uri))
     report = evaluate(args.contenders, args.scenario, episodes=args.episodes, seed=args.seed, samples=args.samples,
                       out=args.out, workers=args.workers, tracking=not args.no_tracking,
                       tracking_uri=args.tracking_uri, progress=not args.quiet)
@@ -62,7 +70,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from aehrl_core.evaluate.compare import compare
 
-    done = compare(args.reports, args.out)
+    done = compare(args.reports, writable(args.out, directory=True))
     for setting, data in done.items():
         print(data["markdown"])
         print(f"wrote {', '.join(data['files'])}")
@@ -72,7 +80,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def add_ui(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("ui", help="start the MLflow UI on 127.0.0.1 for this project's store")
     p.add_argument("--tracking-uri", help="store to show (default: sqlite:///mlflow.db here)")
-    p.add_argument("--port", type=int, default=5000)
+    p.add_argument("--port", type=int, default=5000, help="port on 127.0.0.1")
     p.set_defaults(handler=cmd_ui)
 
 

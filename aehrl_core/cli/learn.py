@@ -6,30 +6,35 @@ import argparse
 
 import aehrl_core as ae
 from aehrl_core.cli.mission import write_plan
-from aehrl_core.errors import AehrlError
+from aehrl_core.cli.paths import writable
+from aehrl_core.errors import AehrlError, ArgumentError
+from aehrl_core.tracking import check_reachable, resolve_uri
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("train", help="train a hierarchy with PPO (MLflow-tracked, resumable)")
+    p = sub.add_parser("train", help="train a hierarchy with PPO (MLflow-tracked, resumable)",
+                       epilog="examples:\n  aehrl train aehrl4 --scenario setting_a --iterations 200\n"
+                              "  aehrl train --resume runs/AeHRL4-setting_a-s0")
     p.add_argument("hierarchy", metavar="HIERARCHY", nargs="?", help="hierarchy file or name (aehrl4, hrl3, atrl, ...)")
     p.add_argument("--scenario", default="setting_a", help="scenario file or name (default: setting_a)")
     p.add_argument("--iterations", type=int, help="PPO iterations (overrides the hierarchy's trainer block)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="run seed: contexts, sampling and shuffles all derive from it")
     p.add_argument("--out", metavar="DIR", help="output directory (default: runs/<model>-<setting>-s<seed>)")
     p.add_argument("--tracking-uri", help="MLflow store (default: sqlite:///mlflow.db here)")
     p.add_argument("--no-tracking", action="store_true", help="do not log to MLflow")
-    p.add_argument("--device", default="cpu", help="cpu or cuda[:N]")
+    p.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                    help="override a trainer setting, e.g. --set lr=1e-3 --set baseline=value (repeatable)")
     p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=cmd_train)
 
-    p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint")
+    p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint",
+                       epilog="example:\n  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json --out plan.yaml")
     p.add_argument("checkpoint", metavar="CHECKPOINT", help="a directory written by aehrl train")
-    p.add_argument("context", metavar="CONTEXT")
+    p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
     p.add_argument("--out", metavar="PLAN", help="write the plan here (.json or .yaml); default: stdout")
-    p.add_argument("--samples", type=int, default=1, help="best of N plans (greedy included); default 1 = greedy")
+    p.add_argument("--samples", type=int, default=1, help="best of N plans (greedy included); 1 = greedy")
     p.add_argument("--seed", type=int, default=0, help="sampling seed when --samples > 1")
     p.add_argument("--scenario", help="scenario to score samples with (default: the checkpoint's)")
     p.set_defaults(handler=cmd_assign)
@@ -42,6 +47,13 @@ def cmd_train(args: argparse.Namespace) -> int:
         raise AehrlError("--resume continues a run with its own hierarchy: drop HIERARCHY")
     if args.iterations is not None and args.iterations < 1:
         raise AehrlError("--iterations must be at least 1")
+    if args.seed < 0:
+        raise AehrlError(f"--seed must be non-negative, got {args.seed}")
+    check_device(args.device)
+    if args.out:
+        writable(args.out, directory=True)
+    if not args.no_tracking:  # before any work: MLflow's client would retry an unreachable server for minutes
+        check_reachable(resolve_uri(args.tracking_uri))
     result = ae.train_model(args.hierarchy, args.scenario, iterations=args.iterations, seed=args.seed, out=args.out,
                       tracking_uri=args.tracking_uri, tracking=not args.no_tracking, device=args.device,
                       overrides=parse_overrides(args.set), resume=args.resume, progress=not args.quiet)
@@ -55,6 +67,28 @@ def cmd_train(args: argparse.Namespace) -> int:
 def cmd_assign(args: argparse.Namespace) -> int:
     if args.samples < 1:
         raise AehrlError("--samples must be at least 1")
+    if args.out:
+        writable(args.out)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario)
     plan = policy.assign(args.context, samples=args.samples, seed=args.seed)
     return write_plan(plan, args.out, policy.name)
+
+
+def check_device(value: str) -> None:
+    """``--device``: a torch device this machine has (cpu, cuda, cuda:N, mps), or one line saying why not."""
+    import torch
+
+    try:
+        device = torch.device(value)
+    except (RuntimeError, ValueError):
+        raise ArgumentError(f"--device {value}: not a device (cpu, cuda or cuda:N)") from None
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            raise ArgumentError(f"--device {value}: no CUDA device here (torch {torch.__version__}); use --device cpu")
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise ArgumentError(f"--device {value}: this machine has {torch.cuda.device_count()} CUDA device(s)")
+    elif device.type == "mps":
+        if not torch.backends.mps.is_available():
+            raise ArgumentError(f"--device {value}: MPS is not available here; use --device cpu")
+    elif device.type != "cpu":
+        raise ArgumentError(f"--device {value}: only cpu, cuda[:N] and mps are supported")

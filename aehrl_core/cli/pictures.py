@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
 
 #: what ``--out`` may end with (matplotlib writes them without extra dependencies)
@@ -18,21 +19,21 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     for name, text in (("timeline", "Gantt chart of the simulated plan: robots and humans over time"),
                        ("map", "the area: POIs, base, each robot's route, who classified each POI")):
         p = figures.add_parser(name, help=text)
-        p.add_argument("context", metavar="CONTEXT")
-        p.add_argument("plan", metavar="PLAN")
-        p.add_argument("--out", required=True, metavar="FILE.png")
+        p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
+        p.add_argument("plan", metavar="PLAN", help="plan file (.json or .yaml)")
+        p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
         p.add_argument("--scenario", help="scenario (human model, deadline, fidelity); default: surveillance")
-        p.add_argument("--title", default="")
+        p.add_argument("--title", default="", help="title above the picture")
         p.set_defaults(handler=cmd_mission, draw=name)
 
     p = figures.add_parser("attention", help="HCA attention heat map of one option (the paper's Fig. 5)")
     p.add_argument("checkpoint", metavar="CHECKPOINT", help="directory written by aehrl train")
-    p.add_argument("context", metavar="CONTEXT")
+    p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
     p.add_argument("--option", required=True, metavar="N", help="option index (0-based) or name")
     p.add_argument("--attribute", choices=("humans", "robots", "tasks"), default="humans",
-                   help="rows of the map (default: humans)")
-    p.add_argument("--head", default="mean", help="'mean' over heads (default) or a head index")
-    p.add_argument("--out", required=True, metavar="FILE.png")
+                   help="rows of the map")
+    p.add_argument("--head", default="mean", help="'mean' over heads or a head index")
+    p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
     p.set_defaults(handler=cmd_attention)
 
 
@@ -40,7 +41,7 @@ def _out(value: str) -> Path:
     path = Path(value)
     if path.suffix.lower() not in FORMATS:
         raise AehrlError(f"--out {value}: the file must end in {', '.join(FORMATS)}")
-    return path
+    return writable(path)
 
 
 def cmd_mission(args: argparse.Namespace) -> int:

@@ -103,18 +103,37 @@ def _check_duplicate_keys(node: yaml.Node, source: str, path: Loc = ()) -> None:
             _check_duplicate_keys(item, source, path + (i,))
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key: str) -> None:
+        self.key = key
+
+
+def _refuse_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """``json.loads`` keeps the last of repeated keys silently; here, as in YAML files, a repeat is an error."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(key)
+        out[key] = value
+    return out
+
+
 def parse_text(text: str, source: str, *, json_syntax: bool = False) -> Document:
     """Parse YAML (or JSON) text into a :class:`Document`; syntax errors become ConfigError."""
     if json_syntax:
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ConfigError(f"invalid JSON: {exc.msg}", source=source, line=exc.lineno,
-                              column=exc.colno) from None
         try:  # positions only; a JSON oddity PyYAML cannot read just loses them
             node = yaml.compose(text, Loader=yaml.SafeLoader)
         except yaml.YAMLError:
             node = None
+        try:
+            data = json.loads(text, object_pairs_hook=_refuse_duplicates)
+        except json.JSONDecodeError as exc:
+            raise ConfigError(f"invalid JSON: {exc.msg}", source=source, line=exc.lineno,
+                              column=exc.colno) from None
+        except _DuplicateKey as exc:
+            if node is not None:
+                _check_duplicate_keys(node, source)  # the same refusal, with the line and the key's path
+            raise ConfigError(f"duplicate key '{exc.key}'", source=source) from None
         return Document(data, source, node)
     try:
         node = yaml.compose(text, Loader=_SafeLoaderNoDates)
@@ -149,6 +168,8 @@ def read_document(path: str | Path) -> Document:
         raise ConfigError("is a directory, expected a file", source=source) from None
     except UnicodeDecodeError:
         raise ConfigError("not a UTF-8 text file", source=source) from None
+    except OSError as exc:  # permission denied, a name too long, ...
+        raise ConfigError(f"cannot read it ({(exc.strerror or type(exc).__name__).lower()})", source=source) from None
     return parse_text(text, source, json_syntax=path.suffix.lower() == ".json")
 
 

@@ -39,14 +39,16 @@ def resolve(spec: PartSpec, registry: Registry[Any], where: tuple[str | int, ...
     try:
         return part, config_cls.model_validate(spec.params)
     except ValidationError as exc:
-        err = exc.errors()[0]
+        errors = exc.errors()
+        err = errors[0]
+        more = f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
         loc = tuple(err["loc"])
         inner = (err.get("ctx") or {}).get("error")
         if isinstance(inner, LocatedValueError):  # a cross-field rule of the part's Config names its key
-            raise LocatedValueError(where + loc + inner.loc, str(inner)) from None
+            raise LocatedValueError(where + loc + inner.loc, str(inner) + more) from None
         if err["type"] == "extra_forbidden":
             msg = f"unknown parameter of '{spec.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
         else:
             msg = err["msg"].removeprefix("Value error, ") + (
                 f" (got {err['input']!r})" if not isinstance(err.get("input"), (dict, list)) else "")
-        raise LocatedValueError(where + loc, msg) from None
+        raise LocatedValueError(where + loc, msg + more) from None

@@ -7,9 +7,12 @@ two splits (or indices) ever share a sequence.
 
 from __future__ import annotations
 
+import difflib
 from typing import Literal
 
 import numpy as np
+
+from aehrl_core.errors import ArgumentError
 
 Split = Literal["train", "validation", "evaluation"]
 SPLITS: dict[str, int] = {"train": 0, "validation": 1, "evaluation": 2}
@@ -18,7 +21,10 @@ SPLITS: dict[str, int] = {"train": 0, "validation": 1, "evaluation": 2}
 def context_rng(split: str, seed: int, index: int) -> np.random.Generator:
     """The generator that draws context ``index`` of ``split`` under ``seed``."""
     if split not in SPLITS:
-        raise ValueError(f"unknown split '{split}' (known: {', '.join(SPLITS)})")
-    if seed < 0 or index < 0:
-        raise ValueError("seed and index must be non-negative")
+        near = difflib.get_close_matches(str(split), list(SPLITS), n=1)
+        hint = f"; did you mean '{near[0]}'?" if near else ""
+        raise ArgumentError(f"unknown split '{split}'{hint} (known: {', '.join(SPLITS)})")
+    for name, value in (("seed", seed), ("index", index)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ArgumentError(f"{name} must be a non-negative integer, got {value!r}")
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(SPLITS[split], index))))

@@ -5,14 +5,15 @@
 ``OUT/checkpoint.pt`` the last state for ``--resume``: weights, optimiser, RNG states, iteration
 
 Everything is loaded with ``torch.load(..., weights_only=True)``: a file carrying code (a pickle
-payload) is refused, never executed. Writes are atomic (temporary file, then rename).
+payload) is refused, never executed. Writes are atomic (temporary file, then rename) and
+honour the umask.
 """
 
 from __future__ import annotations
 
-import os
+import pickle
 import platform
-import tempfile
+import re
 from pathlib import Path
 from typing import Any
 
@@ -20,32 +21,21 @@ import torch
 import yaml
 
 from aehrl_core.errors import CheckpointError
+from aehrl_core.files import atomic_write
 
 FORMAT = "aehrl-checkpoint/1"
 WEIGHTS, META, STATE = "model.pt", "model.yaml", "checkpoint.pt"
 
 
-def _atomic(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def save_tensors(obj: Any, path: Path) -> None:
-    _atomic(Path(path), lambda tmp: torch.save(obj, tmp))
+    atomic_write(path, lambda tmp: torch.save(obj, tmp))
 
 
 def save_meta(meta: dict[str, Any], path: Path) -> None:
     def write(tmp):
         Path(tmp).write_text(yaml.safe_dump(meta, sort_keys=False), encoding="utf-8")
 
-    _atomic(Path(path), write)
+    atomic_write(path, write)
 
 
 def load_tensors(path: Path, *, map_location: str | torch.device = "cpu") -> Any:
@@ -55,9 +45,33 @@ def load_tensors(path: Path, *, map_location: str | torch.device = "cpu") -> Any
         raise CheckpointError(f"{path}: no such checkpoint file")
     try:
         return torch.load(path, map_location=map_location, weights_only=True)
-    except Exception as exc:  # noqa: BLE001 -- pickle.UnpicklingError, RuntimeError, EOFError, zip errors
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise CheckpointError(f"{path}: not a plain weights file, refused to load it ({first[:160]})") from None
+    except pickle.UnpicklingError as exc:  # torch's text advises weights_only=False: exactly what must not happen
+        found = re.search(r"GLOBAL ([\w.]+)", str(exc))
+        what = f" (it needs {found.group(1)})" if found else ""
+        raise CheckpointError(f"{path}: not a plain weights file: it holds Python objects besides tensors{what}; "
+                              "refused to load it, since unpickling them could run code") from None
+    except Exception:  # noqa: BLE001 -- EOFError, KeyError, zip RuntimeErrors: all say "not torch.save output"
+        raise CheckpointError(f"{path}: not a readable weights file (empty, truncated or not written by "
+                              "torch.save)") from None
+
+
+def check_fits(weights: Any, expected: dict[str, torch.Tensor], path: Path, model: str) -> None:
+    """Refuse ``weights`` that do not fit ``expected`` (a module's state dict), naming the first tensor that differs."""
+    if not isinstance(weights, dict) or not all(isinstance(v, torch.Tensor) for v in weights.values()):
+        raise CheckpointError(f"{path}: not a state dict (names to tensors)")
+    missing = [k for k in expected if k not in weights]
+    extra = [k for k in weights if k not in expected]
+    if missing or extra:
+        told = []
+        if missing:
+            told.append(f"{len(missing)} tensor(s) of {model} missing, e.g. '{missing[0]}'")
+        if extra:
+            told.append(f"{len(extra)} unknown tensor(s), e.g. '{extra[0]}'")
+        raise CheckpointError(f"{path}: weights do not fit {model}: {'; '.join(told)}")
+    for key, tensor in expected.items():
+        if tuple(weights[key].shape) != tuple(tensor.shape):
+            raise CheckpointError(f"{path}: tensor '{key}' has shape {tuple(weights[key].shape)}, {model} needs "
+                                  f"{tuple(tensor.shape)} (trained with another hierarchy or scenario?)")
 
 
 def load_meta(directory: Path) -> dict[str, Any]:
@@ -67,9 +81,17 @@ def load_meta(directory: Path) -> dict[str, Any]:
     try:
         meta = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
-        raise CheckpointError(f"{path}: unreadable ({str(exc).splitlines()[0]})") from None
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        raise CheckpointError(f"{path}{where}: invalid YAML ({problem})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CheckpointError(f"{path}: unreadable ({getattr(exc, 'strerror', None) or 'not UTF-8 text'})") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: not an {FORMAT} file")
+        raise CheckpointError(f"{path}: not an {FORMAT} file (its format: key is missing or different)")
+    missing = [key for key in ("model", "hierarchy", "scenario") if key not in meta]
+    if missing:
+        raise CheckpointError(f"{path}: incomplete, no {', '.join(missing)}")
     return meta
 
 
