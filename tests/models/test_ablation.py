@@ -1,9 +1,10 @@
-"""AeHRL4 and its ablation AtHRL4 differ only by the predecessor action embedding A_pre (SPEC 6.2).
+"""AeHRL4 and its ablation AtHRL4 differ only by what upper decisions reach (SPEC 6.2, 6.4, 6.6).
 
 Same hierarchy, same embeddings, same attention, same decoders: AtHRL4's weights fit AeHRL4 except
-for what reads ``A_pre`` (each HCA block's ``W_Ve`` and its share of the output projection,
-``proj_e``, and the option's :class:`ActionEmbedding`). With ``W_Ve = 0`` AeHRL4 computes exactly
-what AtHRL4 computes; with ``W_Ve != 0`` upper decisions change what lower options see.
+for what reads ``A_pre`` (each HCA block's ``W_Ve``, its share of the output projection ``proj_e``,
+its Key part ``W_Ke``, and the option's :class:`ActionEmbedding` with its plan-state Linears). With
+decoders that read no plan-state (``time_loads: false``) and ``W_Ve = W_Ke = 0`` AeHRL4 computes
+exactly what AtHRL4 computes; otherwise upper decisions change what lower options see.
 """
 
 from __future__ import annotations
@@ -20,18 +21,31 @@ def a_pre_keys() -> set[str]:
     """The parameters AeHRL4 has and AtHRL4 lacks (option 0 is plain cross-attention in both)."""
     keys = set()
     for n, field in PREDECESSOR_FIELD.items():
-        keys |= {f"options.{n}.encoder.blocks.{a}.{p}.weight" for a in ATTRS for p in ("w_ve", "proj_e")}
+        keys |= {f"options.{n}.encoder.blocks.{a}.{p}.weight" for a in ATTRS for p in ("w_ve", "proj_e", "w_ke")}
         keys |= {f"options.{n}.action.linear.{field}.{p}" for p in ("weight", "bias")}
+        keys |= {f"options.{n}.action.plan.{a}.weight" for a in ATTRS}
         if field != "robot":  # nav and capture have the learned 'auto' token, robot has none
             keys.add(f"options.{n}.action.tokens.tokens.{field}")
     return keys
 
 
+def without_time_loads(name: str) -> dict:
+    """A zoo hierarchy whose decoders read no plan-state: only A_pre tells the two models apart."""
+    import yaml
+
+    from helpers import ROOT
+
+    data = yaml.safe_load((ROOT / "hierarchies" / f"{name}.yaml").read_text())
+    for option in data["options"]:
+        option["policy"] = {"type": "gru", "time_loads": False}
+    return data
+
+
 @pytest.fixture(scope="module")
 def pair(build):
     """``(aehrl4, athrl4, load result)``: AeHRL4 carrying AtHRL4's weights where the keys match."""
-    athrl = build("athrl4", seed=1)
-    aehrl = build("aehrl4", seed=2)
+    athrl = build(without_time_loads("athrl4"), seed=1)
+    aehrl = build(without_time_loads("aehrl4"), seed=2)
     result = aehrl.load_state_dict(athrl.state_dict(), strict=False)
     return aehrl, athrl, result
 
@@ -51,14 +65,14 @@ def test_athrl4_weights_fit_aehrl4_except_what_reads_a_pre(pair):
     assert set(athrl.state_dict()) == set(aehrl.state_dict()) - a_pre_keys()
 
 
-def test_with_w_ve_zero_aehrl4_computes_what_athrl4_computes(pair, batch_a):
+def test_with_w_ve_and_w_ke_zero_aehrl4_computes_what_athrl4_computes(pair, batch_a):
     aehrl, athrl, _ = pair
-    keep = {n: m.weight.detach().clone() for n, m in aehrl.named_modules() if n.endswith(".w_ve")}
-    assert len(keep) == 9  # three HCA options x three target attributes
+    keep = {n: m.weight.detach().clone() for n, m in aehrl.named_modules() if n.endswith((".w_ve", ".w_ke"))}
+    assert len(keep) == 18  # three HCA options x three target attributes x (Value, Key)
     try:
         with torch.no_grad():
             for n, m in aehrl.named_modules():
-                if n.endswith(".w_ve"):
+                if n in keep:
                     m.weight.zero_()
         for mine, theirs in zip(run_all(aehrl, batch_a), run_all(athrl, batch_a)):
             for f in theirs.actions:

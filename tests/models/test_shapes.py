@@ -124,8 +124,10 @@ def test_action_embedding_rows_of_unnamed_entities_are_zero(fields):
     humans, robots, tasks = a_pre.split([K, I, J], dim=1)
     assert humans.abs().max() == 0
     assert robots[:, 1:].abs().max() == 0
-    # robot 0 has every task: its row is the mean of the task rows
-    assert torch.allclose(robots[:, 0], tasks.mean(dim=1), atol=1e-6)
+    # robot 0 has every task: its row is the mean of the task rows plus their sum scaled by robots / tasks
+    assert torch.allclose(robots[:, 0], tasks.mean(dim=1) + tasks.sum(dim=1) * (I / J), atol=1e-5)
+    paper = ActionEmbedding([fields["robot"], fields["nav"]], D, paper=True)(tokens(), chosen)
+    assert torch.allclose(paper[:, K], paper[:, K + I:].mean(dim=1), atol=1e-6)  # the paper: the mean alone
 
 
 def test_gru_policy_sampling_and_teacher_forced_shapes(fields):
