@@ -80,3 +80,22 @@ def test_scoring_keeps_gradients_for_ppo(build, batch_a):
     scored.logp[0].sum().backward()
     grads = [p.grad for p in policy.parameters() if p.requires_grad]
     assert any(g is not None and g.abs().sum() > 0 for g in grads)
+
+
+@pytest.mark.parametrize("order", ["context", "time"])
+def test_plan_aware_decoders_agree_in_either_walk_order_and_reuse_the_rollouts_plan_state(build, batch_a, order):
+    import yaml
+
+    from helpers import ROOT
+
+    data = yaml.safe_load((ROOT / "hierarchies" / "aehrl4.yaml").read_text())
+    for option in data["options"]:
+        option["policy"] = {"type": "gru", "order": order}
+    policy = build(data)
+    with torch.no_grad():
+        sampled = policy(batch_a, generator=torch.Generator().manual_seed(3))
+        scored = policy(batch_a, sampled.actions)
+        reused = policy(batch_a, sampled.actions, plans=sampled.plans)
+    assert all(p is not None for p in sampled.plans)
+    for a, b, c in zip(sampled.logp, scored.logp, reused.logp):
+        assert torch.allclose(a, b, atol=1e-5) and torch.allclose(b, c, atol=1e-6)
