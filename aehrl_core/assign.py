@@ -1,10 +1,21 @@
-"""Using a trained policy: ``load_policy(path).assign(context)`` gives a plan in milliseconds."""
+"""Using a trained policy: ``load_policy(path).assign(context)`` gives a plan in milliseconds.
+
+Beyond greedy decoding (the default), :meth:`TrainedPolicy.assign` plans with the simulator in the
+loop: ``augment=K`` decodes K transformed copies of the context (the 8 symmetries of a square area
+about a base at its centre first, then entity-order permutations drawn from the seed),
+``samples=N`` keeps the best of N plans per copy (the greedy one and N - 1 sampled), every plan is
+mapped back to the original context and the best by the scenario's expected score is kept; then
+``polish=CALLS`` runs the scenario's ``local_search`` baseline from it for CALLS simulations. Each
+step only ever replaces a plan by a better one, so the result is never worse than the greedy plan.
+"""
 
 from __future__ import annotations
 
+import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -16,8 +27,108 @@ from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train import checkpoint as ck
 
 
+#: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
+#: followed by a reflection across the horizontal axis through the base
+SYMMETRIES = 8
+
+
+class Transform(NamedTuple):
+    """One copy of a context: a symmetry (0-7, 0 the identity) and entity orders (None: as listed).
+
+    ``order[kind][n]`` is the original index of the copy's ``n``-th entity of ``kind``.
+    """
+
+    symmetry: int
+    order: dict[str, np.ndarray] | None
+
+
+def symmetry_problem(context: Context) -> str | None:
+    """Why the square's symmetries about the base would change ``context``'s mission, or None."""
+    w, h = context.area
+    bx, by = context.base
+    if not math.isclose(w, h, rel_tol=1e-12):
+        return f"its area {w:g} x {h:g} m is not square"
+    if not (math.isclose(bx, w / 2, rel_tol=1e-12) and math.isclose(by, h / 2, rel_tol=1e-12)):
+        return f"its base ({bx:g}, {by:g}) is not at the area's centre ({w / 2:g}, {h / 2:g})"
+    return None
+
+
+def transforms(context: Context, augment: int, seed: int, *, symmetries: bool = True) -> list[Transform]:
+    """The ``augment`` copies of :meth:`TrainedPolicy.assign`, the identity first.
+
+    With ``symmetries`` copy ``c`` applies symmetry ``c % 8``, and copies from the 9th on also a
+    permutation of humans, robots and tasks; without, every copy but the first is a permutation.
+    Permutations come from ``seed`` alone (the same for every context of one team size).
+    Raises :class:`ArgumentError` where a symmetry would change the mission (:func:`symmetry_problem`).
+    """
+    if symmetries and augment > 1 and (problem := symmetry_problem(context)):
+        raise ArgumentError(f"augment={augment} uses the square's symmetries about the base, which would change "
+                            f"this mission: {problem}; augment with entity-order permutations only "
+                            "(symmetries=False, --no-symmetries) instead")
+    rng = np.random.default_rng([seed, 13])
+    sizes = dict(zip(("humans", "robots", "tasks"), context.sizes()))
+    out = []
+    for c in range(augment):
+        permuted = c >= (SYMMETRIES if symmetries else 1)
+        order = {kind: rng.permutation(n) for kind, n in sizes.items()} if permuted else None
+        out.append(Transform(c % SYMMETRIES if symmetries else 0, order))
+    return out
+
+
+def _turn(dx: float, dy: float, symmetry: int) -> tuple[float, float]:
+    for _ in range(symmetry % 4):
+        dx, dy = -dy, dx
+    return (dx, -dy) if symmetry >= 4 else (dx, dy)
+
+
+def transform_context(context: Context, transform: Transform) -> Context:
+    """The copy of ``context`` that ``transform`` describes: tasks moved about the base, entities reordered."""
+    w, h = context.area
+    bx, by = context.base
+    tasks = context.tasks
+    if transform.symmetry:
+        moved = []
+        for t in tasks:
+            dx, dy = _turn(t.x - bx, t.y - by, transform.symmetry)
+            moved.append(t.model_copy(update={"x": min(max(bx + dx, 0.0), w), "y": min(max(by + dy, 0.0), h)}))
+        tasks = moved
+    humans, robots = context.humans, context.robots
+    if transform.order is not None:
+        humans = [humans[n] for n in transform.order["humans"]]
+        robots = [robots[n] for n in transform.order["robots"]]
+        tasks = [tasks[n] for n in transform.order["tasks"]]
+    return context.model_copy(update={"humans": list(humans), "robots": list(robots), "tasks": list(tasks)})
+
+
+def map_back(scenario, choice: dict[str, np.ndarray], transform: Transform) -> dict[str, np.ndarray]:
+    """A plan (index arrays) for the transformed copy, as the same plan on the original context.
+
+    Symmetries leave indices alone; permutations map task positions and entity values back.
+    """
+    if transform.order is None:
+        return {f: np.asarray(a).copy() for f, a in choice.items()}
+    order = transform.order
+    out = {}
+    for field in scenario.decision_fields:
+        values = np.asarray(choice[field.name])
+        shift = 1 if field.token else 0
+        entity = order[field.candidates]
+        mapped = np.where(values < shift, values, entity[np.maximum(values - shift, 0)] + shift)
+        back = np.empty_like(mapped)
+        back[order["tasks"]] = mapped
+        out[field.name] = back
+    return out
+
+
+def _count(name: str, value: Any, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        kind = "a non-negative integer" if least == 0 else f"at least {least}"
+        raise ArgumentError(f"{name} must be {kind}, got {value!r}")
+    return int(value)
+
+
 class TrainedPolicy:
-    """A checkpoint's policy with its scenario. Decoding is greedy unless ``samples`` asks for best-of-N."""
+    """A checkpoint's policy with its scenario. Decoding is greedy unless asked for more (see the module)."""
 
     def __init__(self, policy, scenario, meta: dict[str, Any], path: Path) -> None:
         self.policy, self.scenario, self.meta, self.path = policy.eval(), scenario, meta, path
@@ -26,39 +137,73 @@ class TrainedPolicy:
     def name(self) -> str:
         return self.meta["model"]
 
-    def _choices(self, contexts: Sequence[Context], samples: int, seed: int) -> list[dict[str, np.ndarray]]:
-        batch = ContextBatch.from_contexts(self.scenario, contexts)
+    def _choices(self, contexts: Sequence[Context], samples: int, seed: int, augment: int = 1,
+                 symmetries: bool = True) -> list[dict[str, np.ndarray]]:
+        """Per context, the best candidate (index arrays) of ``augment`` copies x ``samples`` plans.
+
+        Two batched forward passes over every copy of every context: one greedy, one sampling
+        ``samples - 1`` plans per copy. Ties go to the earliest candidate: the identity's greedy plan.
+        """
+        plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
+        copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
+        batch = ContextBatch.from_contexts(self.scenario, copies)
         with torch.no_grad():
             greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
-            if samples <= 1:
-                return greedy
-            gen = torch.Generator().manual_seed(seed)
-            drawn = self.policy.choices(self.policy(batch.repeat(samples - 1), generator=gen).actions)
+            drawn: list[dict[str, np.ndarray]] = []
+            if samples > 1:
+                gen = torch.Generator().manual_seed(seed)
+                drawn = self.policy.choices(self.policy(batch.repeat(samples - 1), generator=gen).actions)
+        if samples <= 1 and augment <= 1:
+            return greedy
         best = []
-        for n, context in enumerate(contexts):
+        for n, (context, ts) in enumerate(zip(contexts, plans)):
             compiled = self.scenario.compile(context)
-            options = [greedy[n]] + drawn[n * (samples - 1):(n + 1) * (samples - 1)]
-            scores = [self.scenario.expected(compiled, c)[0] for c in options]
+            options = []
+            for c, t in enumerate(ts):
+                row = n * augment + c
+                options += [map_back(self.scenario, ch, t)
+                            for ch in [greedy[row]] + drawn[row * (samples - 1):(row + 1) * (samples - 1)]]
+            scores = [self.scenario.expected(compiled, ch)[0] for ch in options]
             best.append(options[int(np.argmax(scores))])
         return best
 
-    def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0) -> list[Plan]:
-        """Plans for several contexts of one team size, decoded as one batch.
+    def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
+        try:
+            search = self.scenario.plugins.baselines.get("local_search")
+        except Exception:  # noqa: BLE001 -- a RegistryError names the known baselines; one line is enough here
+            raise ArgumentError(f"polish needs the scenario's local_search baseline; {self.scenario.name} has none") \
+                from None
+        return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
-        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples`` below 1 or a negative ``seed``.
+    def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
+                    polish: int = 0, symmetries: bool = True) -> list[Plan]:
+        """Plans for several contexts of one team size, decoded as one batch (see :meth:`assign`).
+
+        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples`` or ``augment`` below 1, a
+        negative ``polish`` or ``seed``, or symmetries a context does not allow.
         """
-        if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
-            raise ArgumentError(f"samples must be at least 1, got {samples!r}")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ArgumentError(f"seed must be a non-negative integer, got {seed!r}")
+        samples = _count("samples", samples, 1)
+        augment = _count("augment", augment, 1)
+        polish = _count("polish", polish, 0)
+        seed = _count("seed", seed, 0)
         contexts = list(contexts)
-        return [self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, self._choices(contexts, samples, seed))]
+        choices = self._choices(contexts, samples, seed, augment, symmetries)
+        if polish:
+            return [self._polish(c, ch, polish, seed) for c, ch in zip(contexts, choices)]
+        return [self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)]
 
-    def assign(self, context: Any, *, samples: int = 1, seed: int = 0) -> Plan:
-        """The plan for one context (path, dict or model): greedy, or the best of ``samples`` (greedy included)."""
+    def assign(self, context: Any, *, samples: int = 1, seed: int = 0, augment: int = 1, polish: int = 0,
+               symmetries: bool = True) -> Plan:
+        """The plan for one context (path, dict or model); greedy decoding unless asked for more.
+
+        ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
+        permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
+        simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
+        """
         from aehrl_core.api import load_context
 
-        return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed)[0]
+        return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
+                                augment=augment, polish=polish, symmetries=symmetries)[0]
 
     def attention(self, context: Context) -> dict[str, dict[str, torch.Tensor]]:
         """Greedy decoding's attention weights: ``{option: {attribute: (H, n_a, F)}}``."""
@@ -90,3 +235,41 @@ def load_policy(path: str | Path, *, scenario: Any = None) -> TrainedPolicy:
     ck.check_fits(weights, policy.state_dict(), directory / ck.WEIGHTS, meta["model"])
     policy.load_state_dict(weights)
     return TrainedPolicy(policy, scenario, meta, directory)
+
+
+class ContenderName(NamedTuple):
+    """A learned contender's settings, parsed from ``RUN[+augK][+samplesN][+polishCALLS]``."""
+
+    run: str
+    augment: int = 1
+    samples: int = 1
+    polish: int = 0
+
+
+_SUFFIX = re.compile(r"(aug|samples|polish)(\d+)")
+
+
+def parse_contender(name: str) -> ContenderName:
+    """``runs/aehrl4+aug8+samples4+polish1000`` -> ``ContenderName("runs/aehrl4", 8, 4, 1000)``.
+
+    Suffixes follow the run path's last component, each at most once, in any order: ``augK``
+    (copies, K >= 1), ``samplesN`` (plans per copy, N >= 1), ``polishCALLS`` (local-search
+    simulations, >= 0). Raises :class:`ArgumentError` with one line for anything else.
+    """
+    head, sep, last = str(name).rpartition("/")
+    run, *suffixes = last.split("+")
+    if not run:
+        raise ArgumentError(f"contender {name!r}: no run path before the '+' settings")
+    seen: dict[str, int] = {}
+    for suffix in suffixes:
+        match = _SUFFIX.fullmatch(suffix)
+        if match is None:
+            raise ArgumentError(f"contender {name!r}: unknown setting '+{suffix}' "
+                                "(known: +augK, +samplesN, +polishCALLS with whole numbers)")
+        key, value = match.group(1), int(match.group(2))
+        if key in seen:
+            raise ArgumentError(f"contender {name!r}: '+{key}' given twice")
+        if value < (0 if key == "polish" else 1):
+            raise ArgumentError(f"contender {name!r}: '+{suffix}' must be at least 1")
+        seen[key] = value
+    return ContenderName(head + sep + run, seen.get("aug", 1), seen.get("samples", 1), seen.get("polish", 0))

@@ -30,12 +30,21 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_train)
 
     p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint",
-                       epilog="example:\n  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json --out plan.yaml")
+                       epilog="examples:\n  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
+                              "  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json "
+                              "--augment 8 --samples 4 --polish 1000")
     p.add_argument("checkpoint", metavar="CHECKPOINT", help="a directory written by aehrl train")
     p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
     p.add_argument("--out", metavar="PLAN", help="write the plan here (.json or .yaml); default: stdout")
-    p.add_argument("--samples", type=int, default=1, help="best of N plans (greedy included); 1 = greedy")
-    p.add_argument("--seed", type=int, default=0, help="sampling seed when --samples > 1")
+    p.add_argument("--augment", type=int, default=1, metavar="K",
+                   help="decode K copies: the square's 8 symmetries about the base, then entity-order "
+                        "permutations; the best by the simulator wins; 1 = the context only")
+    p.add_argument("--no-symmetries", action="store_true",
+                   help="augment with entity-order permutations only (for a non-square area or an off-centre base)")
+    p.add_argument("--samples", type=int, default=1, help="best of N plans per copy (greedy included); 1 = greedy")
+    p.add_argument("--polish", type=int, default=0, metavar="CALLS",
+                   help="then local search from the best plan for CALLS simulations; 0 = none")
+    p.add_argument("--seed", type=int, default=0, help="seed of sampling, permutations and polish")
     p.add_argument("--scenario", help="scenario to score samples with (default: the checkpoint's)")
     p.set_defaults(handler=cmd_assign)
 
@@ -65,12 +74,15 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def cmd_assign(args: argparse.Namespace) -> int:
-    if args.samples < 1:
-        raise AehrlError("--samples must be at least 1")
+    for flag, value, least in (("--augment", args.augment, 1), ("--samples", args.samples, 1),
+                               ("--polish", args.polish, 0), ("--seed", args.seed, 0)):
+        if value < least:
+            raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
     if args.out:
         writable(args.out)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario)
-    plan = policy.assign(args.context, samples=args.samples, seed=args.seed)
+    plan = policy.assign(args.context, samples=args.samples, seed=args.seed, augment=args.augment,
+                         polish=args.polish, symmetries=not args.no_symmetries)
     return write_plan(plan, args.out, policy.name)
 
 

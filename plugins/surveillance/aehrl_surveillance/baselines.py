@@ -13,6 +13,7 @@ best of several such structured plans and anneals over small changes, counted in
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Iterator, Sequence
 
@@ -349,10 +350,13 @@ def anneal(evaluate: Budget, team: Team, start: Choice, score: float, rng: np.ra
     return best, dict(zip(FIELDS, best_arrays))
 
 
-def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET) -> Plan:
-    """Simulated annealing from the best structured start; ``budget`` simulations in all (default 8000).
+def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET,
+                 start_plans: Sequence[Choice] = ()) -> Plan:
+    """Simulated annealing from the best start; ``budget`` simulations in all (default 8000).
 
-    At most an eighth of the budget scores the structured starts (:func:`starts`); the rest anneals.
+    At most an eighth of the budget (at least one call) scores the starts: ``start_plans`` (index
+    arrays, e.g. a learned policy's plans) first, then the structured ones (:func:`starts`); the rest
+    anneals from the best of them. The result is never worse than the first start scored.
     """
     budget = DEFAULT_BUDGET if budget is None else int(budget)
     if budget < 1:
@@ -363,7 +367,8 @@ def local_search(scenario, context: Context, *, seed: int = 0, budget: int | Non
     evaluate = Budget(scenario, compiled, budget)
     seen: set[bytes] = set()
     best, best_choice = -math.inf, None
-    for choice in starts(team):
+    given = ({f: np.asarray(c[f], dtype=np.int64) for f in FIELDS} for c in start_plans)
+    for choice in itertools.chain(given, starts(team)):
         key = b"".join(choice[f].tobytes() for f in FIELDS)
         if key in seen:
             continue
