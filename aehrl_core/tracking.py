@@ -2,7 +2,8 @@
 
 Default store: ``sqlite:///mlflow.db`` in the working directory (MLflow's file store is refused).
 Any database or ``http(s)://`` server URI works. Writes retry on SQLite's "database is locked",
-so several processes can share one SQLite store.
+so several processes can share one SQLite store. Experiments are tagged for MLflow's model-training
+view and every run with its source (entry point, git commit): the tag names are below.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
@@ -21,6 +24,18 @@ DEFAULT_URI = "sqlite:///mlflow.db"
 EXPERIMENT = "aehrl"
 _SCHEMES = ("sqlite:", "postgresql", "mysql", "mssql", "http:", "https:", "databricks")
 T = TypeVar("T")
+
+# Tag names and values, in one place. MLflow's UI opens an experiment on its GenAI (traces) page
+# unless the experiment says it is for model training; the source tags fill the runs table's Source
+# column and link a run to the commit of the code that produced it.
+TAG_EXPERIMENT_KIND = "mlflow.experimentKind"
+EXPERIMENT_KIND = "custom_model_development"
+TAG_SOURCE_NAME = "mlflow.source.name"
+TAG_SOURCE_TYPE = "mlflow.source.type"
+TAG_GIT_COMMIT = "mlflow.source.git.commit"
+SOURCE_TYPE = "LOCAL"
+TAG_PARENT = "mlflow.parentRunId"  #: never set by aehrl: a child run is collapsed in the UI's table and charts
+PACKAGE_DIR = Path(__file__).resolve().parent
 
 # MLflow's telemetry fetches its config over the network from a background thread at import, and
 # on failure pops an environment variable while other threads may be iterating os.environ (an HTTP
@@ -113,8 +128,61 @@ def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
     return out
 
 
+def entry_point(argv: list[str] | None = None) -> str:
+    """What started this process, for ``mlflow.source.name``: ``aehrl train``, ``python -m aehrl_core.demo``,
+    else the script's file name (``my_study.py``), the package run with ``-m`` (``pytest``) or ``python``
+    (``-c``, a notebook)."""
+    argv = sys.argv if argv is None else argv
+    if not argv or not argv[0] or argv[0] == "-c":
+        return "python"
+    script = Path(argv[0])
+    inside = script.suffix == ".py" and script.resolve().parent.is_relative_to(PACKAGE_DIR)
+    if script.name == "aehrl" or inside and script.name == "__main__.py":
+        command = next((a for a in argv[1:] if not a.startswith("-")), None)
+        return f"aehrl {command}" if command else "aehrl"
+    if inside:
+        module = script.resolve().relative_to(PACKAGE_DIR.parent).with_suffix("")
+        return "python -m " + ".".join(module.parts)
+    return script.parent.name if script.name == "__main__.py" else script.name  # python -m pytest: pytest
+
+
+def git_commit(*folders: str | Path, timeout: float = 2.0) -> str | None:
+    """``git rev-parse HEAD`` in the first of ``folders`` inside a git repository; None without one (or git)."""
+    for folder in folders:
+        try:
+            done = subprocess.run(["git", "rev-parse", "HEAD"], cwd=folder, capture_output=True, text=True,
+                                  timeout=timeout, check=False)
+        except (OSError, subprocess.SubprocessError):  # no git, a folder gone, a hung filesystem
+            continue
+        commit = done.stdout.strip()
+        if done.returncode == 0 and len(commit) >= 40:
+            return commit
+    return None
+
+
+def source_tags(argv: list[str] | None = None) -> dict[str, str]:
+    """The source tags of a run started now: entry point, ``LOCAL``, and the git commit where there is one.
+
+    The commit is the package's own repository (the code that ran) when aehrl is installed from a
+    checkout, else the working directory's (a project that uses an installed aehrl).
+    """
+    tags = {TAG_SOURCE_NAME: entry_point(argv), TAG_SOURCE_TYPE: SOURCE_TYPE}
+    try:
+        here = [Path.cwd()]
+    except OSError:  # the working directory was removed under us
+        here = []
+    commit = git_commit(PACKAGE_DIR, *here)
+    if commit:
+        tags[TAG_GIT_COMMIT] = commit
+    return tags
+
+
 class Tracker:
-    """An MLflow run: params, metrics per step, artifacts, and a status that is always ended."""
+    """An MLflow run: params, metrics per step, artifacts, and a status that is always ended.
+
+    The experiment is created (or, made by an older aehrl, tagged) as a model-training experiment;
+    every run started carries :func:`source_tags`.
+    """
 
     def __init__(self, uri: str | None = None, experiment: str = EXPERIMENT) -> None:
         from mlflow.tracking import MlflowClient
@@ -125,15 +193,24 @@ class Tracker:
         exp = _retry(lambda: self.client.get_experiment_by_name(experiment))
         if exp is None:
             try:
-                self.experiment_id = _retry(lambda: self.client.create_experiment(experiment))
+                self.experiment_id = _retry(lambda: self.client.create_experiment(
+                    experiment, tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND}))
             except Exception:  # noqa: BLE001 -- created concurrently by another process
                 self.experiment_id = _retry(lambda: self.client.get_experiment_by_name(experiment)).experiment_id
         else:
             self.experiment_id = exp.experiment_id
+            if TAG_EXPERIMENT_KIND not in exp.tags:  # a store from before the tag: the UI opens on traces
+                _retry(lambda: self.client.set_experiment_tag(self.experiment_id, TAG_EXPERIMENT_KIND,
+                                                              EXPERIMENT_KIND))
         self.run_id: str | None = None
+        self._source: dict[str, str] | None = None  # asked of git once per tracker, at its first run
 
     def start(self, run_name: str, tags: Mapping[str, str]) -> str:
-        run = _retry(lambda: self.client.create_run(self.experiment_id, run_name=run_name, tags=dict(tags)))
+        """Create a run with ``tags`` over :func:`source_tags` (the caller's win); returns its id."""
+        if self._source is None:
+            self._source = source_tags()
+        tags = {**self._source, **tags}
+        run = _retry(lambda: self.client.create_run(self.experiment_id, run_name=run_name, tags=tags))
         self.run_id = run.info.run_id
         return self.run_id
 
@@ -193,8 +270,6 @@ def start_server(backend_uri: str | None = None, *, host: str = "127.0.0.1", por
 
     Returns ``(process, url)``; stop it with :func:`stop_server` (by pid, the whole process group).
     """
-    import subprocess
-    import sys
     import urllib.request
 
     backend = resolve_uri(backend_uri)

@@ -1,4 +1,9 @@
-"""Evaluation runs in MLflow: one run per contender, nested under its training run when there is one."""
+"""Evaluation runs in MLflow: one top-level run per contender, learned or baseline.
+
+Never nested under the training run (``mlflow.parentRunId``): the UI collapses child runs, and its
+charts leave out what is collapsed, so the learned models would vanish from the ``eval/aps`` chart
+that sets them beside the baselines. The link to the training run is the ``aehrl.train_run_id`` tag.
+"""
 
 from __future__ import annotations
 
@@ -21,8 +26,8 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario, tracking_uri: s
                 "aehrl.contender": entry["kind"]}
         if entry.get("train_run_id"):
             tags["aehrl.train_run_id"] = entry["train_run_id"]
-            if _exists(tracker, entry["train_run_id"]):
-                tags["mlflow.parentRunId"] = entry["train_run_id"]
+        if entry.get("setting") and entry["kind"] == "learned":
+            tags["aehrl.train_setting"] = entry["setting"]
         run_id = tracker.start(f"eval {entry['label']} {report['setting']}", tags)
         status = "FAILED"
         try:
@@ -39,14 +44,6 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario, tracking_uri: s
             tracker.end(status)
         ids.append(run_id)
     return ids
-
-
-def _exists(tracker, run_id: str) -> bool:
-    try:
-        tracker.client.get_run(run_id)
-        return True
-    except Exception:  # noqa: BLE001 -- trained against another store
-        return False
 
 
 def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario, tmp: Path) -> list[Path]:

@@ -118,7 +118,7 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path):
         params = {p["key"]: p["value"] for p in train["data"]["params"]}
         assert params["seed"] == "0" and "trainer.lr" in params
 
-        # the evaluation runs: one per contender, the learned one nested under its training run
+        # the evaluation runs: one top-level run per contender, the learned one linked to its training run
         evals = {tags(r)["aehrl.model"]: r for r in by_kind["evaluation"]}
         assert sorted(evals) == ["AeHRL4", "RA"]
         report = json.loads((tmp_path / "eval.json").read_text())
@@ -134,9 +134,8 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path):
             pictures = artifacts(url, run["info"]["run_id"], "pictures")
             assert {p.rsplit("-", 1)[1] for p in pictures} >= {"timeline.png", "map.png"}
         learned, ra = tags(evals["AeHRL4"]), tags(evals["RA"])
-        assert learned["mlflow.parentRunId"] == trained.run_id
         assert learned["aehrl.train_run_id"] == trained.run_id
-        assert "mlflow.parentRunId" not in ra
+        assert "mlflow.parentRunId" not in learned and "mlflow.parentRunId" not in ra
         assert "pictures/AeHRL4-attention.png" in artifacts(url, evals["AeHRL4"]["info"]["run_id"], "pictures")
 
         # the filters docs/mlflow.md tells UI users to type
@@ -146,7 +145,7 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path):
             return [r["info"]["run_id"] for r in found.get("runs", [])]
 
         assert search("tags.aehrl.setting = 'setting_a' and tags.aehrl.kind = 'train'") == [trained.run_id]
-        assert search(f"tags.mlflow.parentRunId = '{trained.run_id}'") == [evals["AeHRL4"]["info"]["run_id"]]
+        assert search(f"tags.aehrl.train_run_id = '{trained.run_id}'") == [evals["AeHRL4"]["info"]["run_id"]]
         assert len(search("tags.aehrl.kind = 'evaluation' and metrics.`eval/aps` > -1000")) == 2
     finally:
         stop_server(proc)
