@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from aehrl_core.config.bundled import SOURCE_ROOT, known_names, search_folders
 from aehrl_core.config.loader import Document, document_from, read_document, validate
 from aehrl_core.config.scenario import ScenarioConfig, load_scenario_config
 from aehrl_core.domain.context import Context
@@ -26,7 +27,7 @@ from aehrl_core.errors import ArgumentError, ConfigError
 from aehrl_core.files import atomic_write
 from aehrl_core.plugins import Plugins, default_plugins, nearest
 
-PROJECT_ROOT = Path(__file__).resolve().parent.parent
+PROJECT_ROOT = SOURCE_ROOT  #: the checkout's root; bundled files: aehrl_core.config.bundled
 ScenarioLike = Any  # a scenario object, a ScenarioConfig, a path or a setting name
 DEFAULT_SCENARIO_TYPE = "surveillance"
 
@@ -36,13 +37,12 @@ def scenario_path(name: str | Path) -> Path:
     path = Path(name)
     if path.suffix in (".yaml", ".yml", ".json") or path.exists():
         return path
-    for folder in (Path.cwd() / "scenarios", PROJECT_ROOT / "scenarios"):
+    for folder in search_folders("scenarios"):
         for stem in (str(name), f"setting_{name}"):
             candidate = folder / f"{stem}.yaml"
             if candidate.exists():
                 return candidate
-    known = sorted({p.stem for folder in (Path.cwd() / "scenarios", PROJECT_ROOT / "scenarios")
-                    if folder.is_dir() for p in folder.glob("*.yaml")})
+    known = known_names("scenarios")
     raise ConfigError(f"no scenario file or known scenario named '{name}' (known: {', '.join(known) or 'none'})",
                       source=str(name))
 

@@ -139,12 +139,12 @@ def load_hierarchy(source: Document | str | Path | dict[str, Any], *, plugins: P
 
 def hierarchy_path(name: str | Path) -> Path:
     """A hierarchy file from a path or a model name (``aehrl4``) under ``./hierarchies`` or the project's."""
-    from aehrl_core.api import PROJECT_ROOT
+    from aehrl_core.config.bundled import search_folders
 
     path = Path(name)
     if path.suffix in (".yaml", ".yml", ".json") or path.exists():
         return path
-    for folder in (Path.cwd() / "hierarchies", PROJECT_ROOT / "hierarchies"):
+    for folder in search_folders("hierarchies"):
         candidate = folder / f"{str(name).lower()}.yaml"
         if candidate.exists():
             return candidate

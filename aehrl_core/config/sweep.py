@@ -160,10 +160,9 @@ def hierarchy_id(name: str) -> str:
 
 
 def known_hierarchies() -> list[str]:
-    from aehrl_core.api import PROJECT_ROOT
+    from aehrl_core.config.bundled import known_names
 
-    return sorted({p.stem for folder in (Path.cwd() / "hierarchies", PROJECT_ROOT / "hierarchies")
-                   if folder.is_dir() for p in folder.glob("*.yaml")})
+    return known_names("hierarchies")
 
 
 def scenario_file(name: str, base: Path) -> Path:
