@@ -77,7 +77,7 @@ class HierarchicalPolicy(nn.Module):
             enc_cls, enc_cfg = resolve(opt.encoder, plugins.encoders, ("options", n, "encoder"))
             pol_cls, pol_cfg = resolve(opt.policy, plugins.policies, ("options", n, "policy"))
             if config.paper:  # the paper's network exactly: every extension off
-                enc_cfg, pol_cfg = _paper(enc_cfg, pre_norm=False, action_keys=False), \
+                enc_cfg, pol_cfg = _paper(enc_cfg, pre_norm=False, action_keys=False, tied_init=None), \
                     _paper(pol_cfg, time_loads=False, order="context")
             fields = [by_name[f] for f in opt.fields]
             preds = [by_name[f] for p in opt.predecessors for f in config.options[owner[p]].fields]

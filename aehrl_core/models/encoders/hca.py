@@ -15,6 +15,10 @@ Two extensions (SPEC 6.2 and 8), on by default and off under a hierarchy's ``pap
 ``pre_norm`` layer-normalises the tokens before the Q/K/V projections (the recurrent embedding's
 tokens differ across entities by a few hundredths, too little for the softmax to choose), and
 ``action_keys`` adds ``A_pre W_Ke`` to the Keys, so a token can find the rows upper decisions tie to it.
+``tied_init`` starts ``W_K`` equal to ``W_Q`` (orthogonal, scaled): each token then attends mostly to
+itself (measured on setting (a): self-weight 0.43 instead of 1/62, entropy 0.79 of ``log F``), so its
+own ``A_pre`` row -- a human's committed hours, a task's image quality -- reaches it from the start
+instead of as a 1/F share of a common mean; training moves the attention from there.
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ class AttentionConfig(StrictModel):
     head_dim: int | None = Field(None, ge=1, le=1024)  #: per-head width of Q/K and of each Value part; d/heads
     ffn_mult: int = Field(2, ge=1, le=16)  #: hidden width of the FFN, in units of d
     pre_norm: bool = True  #: LayerNorm on the tokens before the Q/K/V projections
+    tied_init: float | None = Field(2.0, gt=0, le=100)  #: W_K starts as W_Q, both orthogonal x this (None: default)
     action_keys: bool = True  #: A_pre enters the Keys too (HCA only)
 
 
@@ -61,6 +66,10 @@ class AttributeAttention(nn.Module):
         self.norm = nn.LayerNorm(d)
         self.norm_q = nn.LayerNorm(d) if config.pre_norm else None
         self.norm_kv = nn.LayerNorm(d) if config.pre_norm else None
+        if config.tied_init is not None:  # every token starts out attending mostly to itself
+            with torch.no_grad():
+                nn.init.orthogonal_(self.w_q.weight, gain=config.tied_init)
+                self.w_k.weight.copy_(self.w_q.weight)
 
     def _heads(self, t: torch.Tensor) -> torch.Tensor:
         b, n, _ = t.shape
