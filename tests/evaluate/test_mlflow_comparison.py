@@ -2,22 +2,20 @@
 
 MLflow's runs table and chart view show top-level runs and collapse children; a default UI search is
 ``search_runs`` over the experiment's runs without a parent. Checked against a real server, with the
-evaluation run from the ``aehrl`` command (its entry point in ``mlflow.source.name``).
+evaluation run as the ``aehrl evaluate`` command starts it (its entry point in ``mlflow.source.name``).
 """
 
 from __future__ import annotations
 
-import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from evaluate.test_mlflow_server import TINY
-from helpers import run_cli
 
 import aehrl_core as ae
 from aehrl_core import tracking
+from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.tracking import (
     EXPERIMENT_KIND,
     SOURCE_TYPE,
@@ -34,7 +32,7 @@ from aehrl_core.tracking import (
 
 
 @pytest.mark.slow
-def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path):
+def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path, monkeypatch):
     from mlflow.tracking import MlflowClient
 
     proc, url = start_server("sqlite:///" + str(tmp_path / "mlflow.db"), artifacts=tmp_path / "artifacts",
@@ -43,11 +41,11 @@ def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path):
         trained = {name: ae.train_model(name, "setting_a", iterations=1, out=tmp_path / name, tracking=True,
                                         tracking_uri=url, progress=False, overrides=TINY)
                    for name in ("aehrl4", "atrl")}
-        done = run_cli("evaluate", tmp_path / "aehrl4", tmp_path / "atrl", "random", "greedy", "--episodes", "3",
-                       "--workers", "0", "--out", tmp_path / "eval.json", "--tracking-uri", url, "--quiet",
-                       cwd=tmp_path)
-        assert done.returncode == 0, done.stderr
-        report = json.loads((tmp_path / "eval.json").read_text())
+        # as `aehrl evaluate` would (in process: a subprocess doubles the test's time with its imports)
+        monkeypatch.setattr(sys, "argv", ["/venv/bin/aehrl", "evaluate", "..."])
+        report = evaluate([str(tmp_path / "aehrl4"), str(tmp_path / "atrl"), "random", "greedy"], "setting_a",
+                          episodes=3, out=tmp_path / "eval.json", tracking_uri=url, progress=False, workers=0)
+        monkeypatch.undo()
         aps = {c["label"]: c["summary"]["aps"] for c in report["contenders"]}
         assert sorted(aps) == ["AeHRL4", "AtRL", "RA", "greedy"]
 
