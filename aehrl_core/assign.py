@@ -22,7 +22,7 @@ import torch
 
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.errors import ArgumentError
+from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train import checkpoint as ck
 
@@ -170,7 +170,7 @@ class TrainedPolicy:
     def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
         try:
             search = self.scenario.plugins.baselines.get("local_search")
-        except Exception:  # noqa: BLE001 -- a RegistryError names the known baselines; one line is enough here
+        except RegistryError:
             raise ArgumentError(f"polish needs the scenario's local_search baseline; {self.scenario.name} has none") \
                 from None
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
