@@ -36,3 +36,23 @@ def train_model(hierarchy=None, scenario="setting_a", **kwargs):
 
 __all__ = ["AehrlError", "ConfigError", "PlanError", "__version__", "baseline", "dump_data", "generate",
            "hookimpl", "load_context", "load_plan", "load_policy", "load_scenario", "simulate", "train_model"]
+
+
+def _register_envs() -> None:
+    """Register the installed plugins' gymnasium environments, so ``gymnasium.make("aehrl/...")`` works after
+    ``import aehrl_core`` (gymnasium 1.x has no entry-point loader; ale-py and highway-env do the same).
+
+    A plugin manager of its own, not :func:`~aehrl_core.plugins.default_plugins`: the block list is still read
+    on first use. The hooks only name entry points (``"pkg.env:Class"``), so no environment, simulator or torch
+    is imported here. Nothing a plugin does may break the import: a broken plugin (a failed import, a
+    misspelt hook) is reported, with its fix, by the same code when the plugins are first used.
+    """
+    from aehrl_core.plugins import Plugins, build_plugin_manager
+
+    try:
+        Plugins(build_plugin_manager()).register_envs()
+    except Exception:  # noqa: BLE001 - raised again, with context, on first use
+        pass
+
+
+_register_envs()
