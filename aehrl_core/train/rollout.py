@@ -7,6 +7,9 @@ so only small index arrays cross process borders. With ``workers=0`` everything 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import signal
+import sys
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -27,7 +30,22 @@ class Job:
 _WORKER: dict = {}
 
 
-def _init(scenario_type: str, config: dict) -> None:
+def _exit_with_parent(parent: int) -> None:
+    """End this worker when the training process dies, even by SIGKILL: Linux's ``PR_SET_PDEATHSIG``
+    (elsewhere a no-op), then a check that the parent did not die before that took effect."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
+        except (AttributeError, OSError):
+            pass
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def _init(scenario_type: str, config: dict, parent: int) -> None:
+    _exit_with_parent(parent)
     import aehrl_core as ae
     from aehrl_core.plugins import default_plugins
 
@@ -76,8 +94,8 @@ class Scorer:
         self.pool = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init,
-                                            initargs=(scenario.config.type, scenario.config.model_dump(mode="json")))
+            initargs = (scenario.config.type, scenario.config.model_dump(mode="json"), os.getpid())
+            self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
 
     def score(self, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
         if self.pool is None or len(jobs) < 2:
