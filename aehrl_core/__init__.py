@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
-import pluggy
+import os
+
+# OpenMP threads that sleep instead of spinning while they wait: beside one other core-bound process
+# a 2-thread training iteration then takes 1.6x its quiet time instead of 12x (benchmarks/train.py
+# --busy, docs/training.md). Set before torch is imported; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+import pluggy  # noqa: E402
 
 __version__ = "0.1.0"
 

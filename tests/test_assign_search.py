@@ -224,3 +224,20 @@ def test_bad_contender_names_are_refused_in_one_line(name, fragment):
     with pytest.raises(ArgumentError) as info:
         parse_contender(name)
     assert fragment in str(info.value) and "\n" not in str(info.value)
+
+
+def test_evaluate_takes_a_learned_contender_with_test_time_settings(tmp_path, setting_a, checkpoint):
+    """``aehrl evaluate RUN+aug2+polish20 RUN greedy``: the hybrid row beside its own greedy row, on the
+    same contexts; the hybrid is never below it, and its label says what it did."""
+    from aehrl_core.evaluate.runner import evaluate, resolve_contenders
+
+    hybrid = f"{checkpoint}+aug2+polish20"
+    contenders = resolve_contenders([hybrid, str(checkpoint)], setting_a.plugins)
+    assert [(c.label, c.augment, c.samples, c.polish) for c in contenders] == [
+        ("AeHRL4+aug2+polish20", 2, 1, 20), ("AeHRL4", 1, 1, 0)]
+    assert contenders[0].key("setting_a", 0) != contenders[1].key("setting_a", 0)
+    report = evaluate([hybrid, str(checkpoint)], setting_a, episodes=3, out=tmp_path / "e.json", progress=False,
+                      tracking=False)
+    rows = {r["label"]: r for r in report["contenders"]}
+    mine, plain = rows["AeHRL4+aug2+polish20"]["per_context"], rows["AeHRL4"]["per_context"]
+    assert all(a >= b - 1e-9 for a, b in zip(mine["expected"], plain["expected"]))

@@ -15,7 +15,9 @@ from aehrl_core.tracking import check_reachable, resolve_uri
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evaluate", help="evaluate checkpoints and baselines on the same unseen contexts")
     p.add_argument("contenders", nargs="+", metavar="MODEL_OR_BASELINE",
-                   help="checkpoint directories (aehrl train --out) or baselines: random, greedy, local_search[@BUDGET]")
+                   help="checkpoint directories (aehrl train --out), each optionally with test-time settings "
+                        "RUN+augK+samplesN+polishCALLS (K copies of each context, N plans per copy, local search "
+                        "from the best for CALLS simulations), or baselines: random, greedy, local_search[@BUDGET]")
     p.add_argument("--scenario", default="setting_a", help="scenario file or name")
     p.add_argument("--episodes", type=int, default=500, help="evaluation contexts")
     p.add_argument("--seed", type=int, default=0, help="evaluation stream seed")

@@ -44,10 +44,13 @@ class Contender:
     samples: int = 1
     train_run_id: str | None = None
     setting: str | None = None  #: what a learned model was trained on
+    augment: int = 1  #: copies of each context decoded (learned contenders, ``+augK``)
+    polish: int = 0  #: local-search simulations from the best learned plan (``+polishCALLS``)
 
     def key(self, scenario_name: str, seed: int) -> str:
+        extra = [self.augment, self.polish] if (self.augment, self.polish) != (1, 0) else []
         text = json.dumps([self.label, self.kind, str(Path(self.source).resolve()) if self.kind == "learned"
-                           else self.source, self.budget, self.samples, scenario_name, seed])
+                           else self.source, self.budget, self.samples, scenario_name, seed, *extra])
         return hashlib.sha1(text.encode()).hexdigest()[:16]
 
 
@@ -59,15 +62,27 @@ class ContenderResult:
 
 
 def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> list[Contender]:
-    """Checkpoint directories and baseline names (``NAME`` or ``NAME@BUDGET``) as contenders."""
+    """Checkpoint directories and baseline names (``NAME`` or ``NAME@BUDGET``) as contenders.
+
+    A checkpoint directory may carry test-time settings (docs/results.md): ``RUN+aug8+samples4+polish1000``
+    decodes 8 copies of each context, 4 plans each, and polishes the best with 1000 simulations.
+    """
+    from aehrl_core.assign import parse_contender
     from aehrl_core.train import checkpoint as ck
 
     out: list[Contender] = []
     for spec in specs:
-        path = Path(spec)
+        named = parse_contender(spec) if "+" in Path(spec).name else None
+        path = Path(named.run if named else spec)
         if (path / ck.META).is_file():
             meta = ck.load_meta(path)
             run_id = (meta.get("tracking") or {}).get("run_id")
+            if named is not None:
+                suffix = spec[len(named.run):]
+                out.append(Contender(meta["model"] + suffix, "learned", str(path), samples=named.samples,
+                                     train_run_id=run_id, setting=meta.get("setting"), augment=named.augment,
+                                     polish=named.polish))
+                continue
             base = Contender(meta["model"], "learned", str(path), train_run_id=run_id, setting=meta.get("setting"))
             out.append(base)
             if samples > 1:
@@ -135,11 +150,14 @@ def _learned_rows(contender: Contender, scenario, seed: int, todo: list[int], ch
     from aehrl_core.assign import load_policy
 
     policy = load_policy(contender.source, scenario=scenario)
+    settings = {"samples": contender.samples, "seed": seed, "augment": contender.augment, "polish": contender.polish}
+    if todo:  # torch's first calls allocate and pick kernels: time plans after that warm-up
+        policy.assign_many([scenario.context("evaluation", seed, todo[0])], **settings)
     for start in range(0, len(todo), chunk):
         indices = todo[start:start + chunk]
         contexts = [scenario.context("evaluation", seed, n) for n in indices]
         t0 = time.perf_counter()
-        plans = policy.assign_many(contexts, samples=contender.samples, seed=seed)
+        plans = policy.assign_many(contexts, **settings)
         per_plan = (time.perf_counter() - t0) / len(indices)
         for n, context, plan in zip(indices, contexts, plans):
             yield n, _score(scenario, context, plan, seed, n, per_plan)

@@ -46,7 +46,7 @@ class GRUPolicyConfig(StrictModel):
     logit_clip: float = Field(10.0, gt=0)  #: logits are ``clip * tanh(q.k / (sqrt(d) clip))``, a soft cap
     load_features: bool = True  #: running loads of this option's own decisions in the keys
     time_loads: bool = True  #: loads in seconds from the plan-state's job estimates (SPEC 6.4)
-    order: Literal["context", "time"] = "context"  #: the POIs' walk: context order or estimated image-ready time
+    order: Literal["context", "time"] = "time"  #: the POIs' walk: context order or estimated image-ready time
 
 
 @dataclass

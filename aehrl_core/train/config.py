@@ -13,7 +13,7 @@ from aehrl_core.errors import LocatedValueError
 class PPOConfig(StrictModel):
     """PPO on one-step hierarchical episodes (SPEC 6.5). Every option gets the plan's reward."""
 
-    iterations: int = Field(300, ge=1, le=10_000_000)  #: PPO iterations (one batch of rollouts each)
+    iterations: int = Field(120, ge=1, le=10_000_000)  #: PPO iterations (one batch of rollouts each)
     batch_contexts: int = Field(64, ge=1, le=65536)  #: training contexts per iteration
     samples_per_context: int = Field(8, ge=1, le=1024)  #: plans sampled per context (N)
     baseline: Literal["value", "shared"] = "shared"  #: per-option value heads (paper) or the mean of the N plans
@@ -26,7 +26,7 @@ class PPOConfig(StrictModel):
     clip: float = Field(0.2, gt=0, le=10.0)
     ratio: Literal["decision", "option"] = "decision"  #: one PPO ratio per decision, or per option's whole sequence
     entropy_coef: float = Field(0.03, ge=0)  #: entropy bonus per decision at the first iteration
-    entropy_final: float | None = Field(None, ge=0)  #: the bonus at the last iteration, linear between (None: constant)
+    entropy_final: float | None = Field(0.003, ge=0)  #: the bonus at the last iteration, linear between (None: constant)
     value_coef: float = Field(0.5, ge=0)
     max_grad_norm: float = Field(1.0, gt=0)
     normalise_advantages: bool = True

@@ -40,7 +40,7 @@ class AttentionConfig(StrictModel):
     head_dim: int | None = Field(None, ge=1, le=1024)  #: per-head width of Q/K and of each Value part; d/heads
     ffn_mult: int = Field(2, ge=1, le=16)  #: hidden width of the FFN, in units of d
     pre_norm: bool = True  #: LayerNorm on the tokens before the Q/K/V projections
-    tied_init: float | None = Field(2.0, gt=0, le=100)  #: W_K starts as W_Q, both orthogonal x this (None: default)
+    tied_init: float | None = Field(None, gt=0, le=100)  #: W_K starts as W_Q, both orthogonal x this (None: default)
     action_keys: bool = True  #: A_pre enters the Keys too (HCA only)
 
 
