@@ -36,6 +36,12 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
     p.set_defaults(handler=cmd_attention)
 
+    p = figures.add_parser("pareto", help="APS against planning time per plan for every contender of a report")
+    p.add_argument("report", metavar="REPORT.json", help="report written by aehrl evaluate")
+    p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
+    p.add_argument("--title", default="", help="title above the picture")
+    p.set_defaults(handler=cmd_pareto)
+
 
 def _out(value: str) -> Path:
     path = Path(value)
@@ -83,5 +89,22 @@ def cmd_attention(args: argparse.Namespace) -> int:
     context = ae.load_context(args.context, scenario=policy.scenario)
     attention = policy.attention(context)
     picture = plots.attention_map(context, attention, option, out, attribute=args.attribute, head=args.head)
+    print(f"wrote {picture.path}")
+    return 0
+
+
+def cmd_pareto(args: argparse.Namespace) -> int:
+    import json
+
+    from aehrl_core.evaluate import plots
+
+    out = _out(args.out)
+    try:
+        report = json.loads(Path(args.report).read_text(encoding="utf-8"))
+        picture = plots.pareto(report, out, title=args.title)
+    except OSError as exc:
+        raise AehrlError(f"{args.report}: cannot read the report ({exc.strerror or exc})") from None
+    except (json.JSONDecodeError, KeyError, TypeError) as exc:
+        raise AehrlError(f"{args.report}: not a report of aehrl evaluate ({type(exc).__name__}: {exc})") from None
     print(f"wrote {picture.path}")
     return 0

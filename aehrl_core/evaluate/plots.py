@@ -334,3 +334,47 @@ def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str
     fig.tight_layout()
     return Picture(_save(fig, path), {"labels": labels, "heights": heights, "errors": errors,
                                       "annotations": annotations, "bound": bound})
+
+
+# --------------------------------------------------------------------------- pareto
+
+_BUDGET = re.compile(r"@(\d+)$")
+
+
+def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Picture:
+    """APS with its standard error against planning time per plan (log scale), one point per contender.
+
+    Local search at several budgets (``local_search@250 ... @8000``) is joined into one curve, so a
+    learned contender above or left of it plans better for its time. ``report`` is what
+    :func:`aehrl_core.evaluate.runner.evaluate` writes; its mean upper bound, if any, is a dashed line.
+    """
+    import numpy as np
+
+    plt = _pyplot()
+    points = []
+    for c in report["contenders"]:
+        s = c["summary"]
+        n = max(1, len(c.get("per_context", {}).get("expected", [])) or int(s.get("n", 1)))
+        points.append((c["label"], float(s["ms_per_plan"]), float(s["aps"]), float(s["aps_std"]) / np.sqrt(n)))
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    search = sorted((int(_BUDGET.search(label).group(1)), ms, aps, se) for label, ms, aps, se in points
+                    if label.startswith("local_search") and _BUDGET.search(label))
+    if len(search) > 1:
+        ax.plot([p[1] for p in search], [p[2] for p in search], color="#555555", lw=1, zorder=1,
+                label="local search, budget in simulations")
+    for label, ms, aps, se in points:
+        colour = FAMILY_COLOURS[family(label)] if family(label) != "other" else "#555555"
+        ax.errorbar([max(ms, 1e-3)], [aps], yerr=[se], fmt="o", color=colour, ms=5, capsize=3, zorder=2)
+        ax.annotate(label, (max(ms, 1e-3), aps), textcoords="offset points", xytext=(5, 4), fontsize=7)
+    bounds = [c["summary"].get("bound_mean") for c in report["contenders"] if c["summary"].get("bound_mean")]
+    if bounds:
+        ax.axhline(float(bounds[0]), color="black", ls="--", lw=1.0, label=f"upper bound (mean) {bounds[0]:.1f}")
+    ax.set_xscale("log")
+    ax.set_xlabel("planning time per plan (ms, log scale)")
+    ax.set_ylabel("APS (mean expected score) ± standard error")
+    ax.set_title(title or f"{report.get('scenario', '')}: score against planning time")
+    ax.grid(alpha=0.3, which="both")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8, frameon=False, loc="lower right")
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"points": points, "search_curve": [(p[1], p[2]) for p in search]})

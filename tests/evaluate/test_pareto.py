@@ -1,0 +1,52 @@
+"""``aehrl plot pareto``: APS ± standard error against planning time, local search joined as a curve."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+from helpers import assert_one_line_error, run_cli  # noqa: E402
+
+
+def _row(label, ms, scores):
+    mean = sum(scores) / len(scores)
+    std = math.sqrt(sum((s - mean) ** 2 for s in scores) / (len(scores) - 1))
+    return {"label": label, "summary": {"aps": mean, "aps_std": std, "ms_per_plan": ms, "bound_mean": 800.0},
+            "per_context": {"expected": scores}}
+
+
+REPORT = {"scenario": "setting_a", "contenders": [
+    _row("local_search@2000", 800.0, [600.0, 640.0, 620.0, 660.0]),
+    _row("AeHRL4", 3.0, [500.0, 540.0, 520.0, 560.0]),
+    _row("local_search@250", 100.0, [550.0, 570.0, 560.0, 580.0]),
+    _row("AeHRL4+aug8+polish1000", 400.0, [610.0, 650.0, 630.0, 670.0]),
+]}
+
+
+def test_points_are_means_with_standard_errors_and_search_is_one_curve_by_budget(tmp_path):
+    from aehrl_core.evaluate.plots import pareto
+
+    picture = pareto(REPORT, tmp_path / "p.png")
+    points = {label: (ms, aps, se) for label, ms, aps, se in picture.data["points"]}
+    # AeHRL4: mean 530, std sqrt((900 + 100 + 100 + 900) / 3) = 25.820, standard error 25.820 / 2 = 12.910
+    assert points["AeHRL4"][:2] == (3.0, 530.0)
+    assert math.isclose(points["AeHRL4"][2], 12.9099, rel_tol=1e-4)
+    assert picture.data["search_curve"] == [(100.0, 565.0), (800.0, 630.0)]  # ordered by budget, not by input
+    assert (tmp_path / "p.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_command_draws_a_report_and_refuses_what_is_not_one(tmp_path):
+    report = tmp_path / "r.json"
+    report.write_text(json.dumps(REPORT))
+    done = run_cli("plot", "pareto", report, "--out", tmp_path / "p.png")
+    assert done.returncode == 0, done.stderr
+    assert (tmp_path / "p.png").is_file()
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"contenders": [{"label": "x"}]}))
+    assert_one_line_error(run_cli("plot", "pareto", bad, "--out", tmp_path / "q.png"), str(bad), "not a report")
+    assert_one_line_error(run_cli("plot", "pareto", tmp_path / "missing.json", "--out", tmp_path / "q.png"),
+                          "missing.json", "cannot read")
