@@ -1,7 +1,7 @@
 """``make demo``: the paper's experiment on setting (a), small enough for a 2-core laptop.
 
-1. train AeHRL4 (the main budget), then its ablations AtHRL4 and HRL4 and the AtRL baseline on
-   shorter budgets (see docs/demo.md for the numbers and the machine they were measured on);
+1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline, each on the same budget
+   (see docs/demo.md for the numbers and the machine they were measured on);
 2. evaluate them beside RA, greedy and local_search@8000 on 100 unseen evaluation contexts;
 3. print the comparison table (Welch t-tests, stars) and write the pictures.
 
@@ -18,9 +18,9 @@ import sys
 import time
 from pathlib import Path
 
-#: (hierarchy, PPO iterations) trained in this order: AeHRL4 gets the main budget (about 17 min on
-#: a 2-core laptop), its ablations and the flat baseline half of it (docs/demo.md)
-MODELS = (("aehrl4", 280), ("athrl4", 140), ("hrl4", 140), ("atrl", 140))
+#: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
+#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 120 iterations, ~15 min)
+MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
 BASELINES = ("random", "greedy", "local_search@8000")
 EPISODES = 100
 

@@ -56,8 +56,11 @@ def test_cli_files_keep_the_umask(tmp_path):
 def test_generate_streams_and_shows_progress(tmp_path):
     """A hundred million contexts: the first files appear at once (nothing is built first); Ctrl-C stops it."""
     out = tmp_path / "many"
+    # Ctrl-C as a terminal sends it, even when this suite runs in the background (where the shell has
+    # set SIGINT to be ignored, and the child would inherit that)
     proc = subprocess.Popen([*AEHRL, "generate", "setting_a", "--seed", "0", "--count", "100000000", "--out",
-                             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and not (out.is_dir() and len(os.listdir(out)) >= 5):
         time.sleep(0.1)  # waiting for a state (files written), not racing a sleep

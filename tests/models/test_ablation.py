@@ -3,7 +3,7 @@
 Same hierarchy, same embeddings, same attention, same decoders: AtHRL4's weights fit AeHRL4 except
 for what reads ``A_pre`` (each HCA block's ``W_Ve``, its share of the output projection ``proj_e``,
 its Key part ``W_Ke``, and the option's :class:`ActionEmbedding` with its plan-state Linears). With
-decoders that read no plan-state (``time_loads: false``) and ``W_Ve = W_Ke = 0`` AeHRL4 computes
+decoders that read no plan-state (``time_loads: false``, ``order: context``) and ``W_Ve = W_Ke = 0`` AeHRL4 computes
 exactly what AtHRL4 computes; otherwise upper decisions change what lower options see.
 """
 
@@ -30,14 +30,15 @@ def a_pre_keys() -> set[str]:
 
 
 def without_time_loads(name: str) -> dict:
-    """A zoo hierarchy whose decoders read no plan-state: only A_pre tells the two models apart."""
+    """A zoo hierarchy whose decoders read no plan-state (no time loads, context order): only A_pre tells the
+    two models apart."""
     import yaml
 
     from helpers import ROOT
 
     data = yaml.safe_load((ROOT / "hierarchies" / f"{name}.yaml").read_text())
     for option in data["options"]:
-        option["policy"] = {"type": "gru", "time_loads": False}
+        option["policy"] = {"type": "gru", "time_loads": False, "order": "context"}
     return data
 
 
