@@ -7,24 +7,12 @@ in-process, which is what the subprocess runs, without paying torch's import eac
 from __future__ import annotations
 
 import json
-import subprocess
 
 import pytest
 
-from helpers import assert_one_line_error, run_cli
+from helpers import assert_one_line_error, run_cli, run_main
 
 QUICK = ["--episodes", "2", "--no-tracking", "--quiet"]
-
-
-def run_main(capsys, *args) -> subprocess.CompletedProcess:
-    from aehrl_core.cli import main
-
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return subprocess.CompletedProcess(args, code, out, err)
 
 
 def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):

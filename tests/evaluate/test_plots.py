@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
 
 import numpy as np
 import pytest
@@ -11,7 +10,7 @@ import aehrl_core as ae
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate import plots
 from aehrl_core.evaluate.compare import comparison_rows
-from helpers import EXAMPLES, assert_one_line_error, run_cli
+from helpers import EXAMPLES, assert_one_line_error, run_cli, run_main
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 QUEUE = EXAMPLES / "02-queue-for-one-operator"
@@ -230,17 +229,6 @@ def test_compare_stores_the_chart(tmp_path):
 # --------------------------------------------------------------------------- command line
 # One real subprocess per kind of outcome (success, bad input); the other bad inputs go through the same
 # ``main()`` in-process, which is what the subprocess runs, without paying torch's import each time.
-
-
-def run_main(capsys, *args) -> subprocess.CompletedProcess:
-    from aehrl_core.cli import main
-
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return subprocess.CompletedProcess(args, code, out, err)
 
 
 def test_cli_timeline_and_map(tmp_path):
