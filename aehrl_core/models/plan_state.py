@@ -36,3 +36,11 @@ class PlanState:
         return PlanState(self.tasks[rows], self.humans[rows], self.robots[rows],
                          {f: (s[rows], t[rows]) for f, (s, t) in self.jobs.items()}, self.ready[rows], self.window_s)
         # ``private`` stays behind: it describes the whole batch
+
+
+def window_overlap(start: torch.Tensor, seconds: torch.Tensor, window_s: float) -> torch.Tensor:
+    """``[t, u]``: seconds of job ``u`` inside the ``window_s`` before job ``t`` starts (no queueing).
+    Shapes: start, seconds (B, m) -> (B, m, m)."""
+    end = start + seconds
+    hi, lo = start.unsqueeze(2), (start - window_s).unsqueeze(2)
+    return (torch.minimum(end.unsqueeze(1), hi) - torch.maximum(start.unsqueeze(1), lo)).clamp(min=0.0)

@@ -34,7 +34,7 @@ from torch import nn
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.models.candidates import FieldTokens, gather_rows
-from aehrl_core.models.plan_state import PlanState
+from aehrl_core.models.plan_state import PlanState, window_overlap
 from aehrl_core.models.shapes import check
 
 N_LOAD = 3
@@ -92,20 +92,13 @@ def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool, *, time
     elif time and job is not None:
         start, seconds = job
         busy = _exclusive_cumsum(onehot * seconds.unsqueeze(-1))  # (B, j, n) seconds before each POI
-        share = (_window(start, seconds, window_s).tril(-1) @ onehot / window_s).clamp(max=1.0)
+        share = (window_overlap(start, seconds, window_s).tril(-1) @ onehot / window_s).clamp(max=1.0)
         begins = torch.maximum(start.unsqueeze(-1), busy)
         mask = _entity_mask(n, offset, onehot)
         feats += [busy / HOUR * mask, share * mask, begins / HOUR * mask]
     else:
         feats += [torch.zeros_like(count)] * (N_TIME_LOAD - 1 if time else 2)
     return torch.stack(feats, dim=-1)
-
-
-def _window(start: torch.Tensor, seconds: torch.Tensor, window_s: float) -> torch.Tensor:
-    """[t, u]: seconds of job u inside the window before job t starts. Shapes: (B, j) -> (B, j, j)."""
-    end = start + seconds
-    hi, lo = start.unsqueeze(2), (start - window_s).unsqueeze(2)
-    return (torch.minimum(end.unsqueeze(1), hi) - torch.maximum(start.unsqueeze(1), lo)).clamp(min=0.0)
 
 
 def _entity_mask(n: int, offset: int, like: torch.Tensor) -> torch.Tensor:
@@ -128,7 +121,7 @@ class _StepLoads:
         if time and job is not None and not spatial:
             self.busy = like.new_zeros(b, n)
             self.history = like.new_zeros(b, j, n)
-            self.overlap = _window(job[0], job[1], window_s).tril(-1)
+            self.overlap = window_overlap(job[0], job[1], window_s).tril(-1)
             self.window_s = window_s
             self.mask = _entity_mask(n, offset, like)
         self._to_last = None

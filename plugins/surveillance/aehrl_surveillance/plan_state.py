@@ -1,7 +1,7 @@
 """Plan-state features of the surveillance scenario (SPEC 6.6): what upper decisions imply, in torch.
 
 :func:`plan_inputs` turns contexts into the tensors the estimates need (positions in metres, speeds,
-image tables, the humans' skills); :func:`plan_state` reads them with the decisions known so far
+image tables, the operators' skill tiers); :func:`plan_state` reads them with the decisions known so far
 (a subset of robot, nav, capture, detect as index tensors, the :class:`IndexedPlan` convention) and
 returns per-entity features scaled to O(1) and every human job's estimated start and duration:
 
@@ -25,7 +25,7 @@ import torch
 
 from aehrl_core.domain.context import Context, tier_of
 from aehrl_core.domain.robots import QUALITIES, RobotType
-from aehrl_core.models.plan_state import PlanState
+from aehrl_core.models.plan_state import PlanState, window_overlap
 from aehrl_surveillance.human import WINDOW_S
 from aehrl_surveillance.robots import CAPTURE_S, DIFFICULTY_INDEX, P_RC, T_BAR
 
@@ -40,8 +40,7 @@ DIMS = {"tasks": TASK_DIM, "humans": HUMAN_DIM, "robots": ROBOT_DIM}
 def plan_inputs(contexts: Sequence[Context], robot_types: dict[str, RobotType]) -> dict[str, np.ndarray]:
     """Per context, what the estimates read (stacked over contexts of one team size)."""
     q = {name: n for n, name in enumerate(QUALITIES)}
-    rows: dict[str, list] = {k: [] for k in ("xy", "base", "scale", "difficulty", "speed", "quality", "tier",
-                                            "sin_c", "sin_s")}
+    rows: dict[str, list] = {k: [] for k in ("xy", "base", "scale", "difficulty", "speed", "quality", "tier")}
     for c in contexts:
         types = [robot_types[r.type] for r in c.robots]
         rows["xy"].append([(t.x, t.y) for t in c.tasks])
@@ -51,8 +50,6 @@ def plan_inputs(contexts: Sequence[Context], robot_types: dict[str, RobotType]) 
         rows["speed"].append([(t.speed_low, t.speed_auto, t.speed_high) for t in types])
         rows["quality"].append([(q[t.quality_low], q[t.quality_auto], q[t.quality_high]) for t in types])
         rows["tier"].append([tier_of(h.skill) for h in c.humans])
-        rows["sin_c"].append([np.sin(h.cognitive) for h in c.humans])
-        rows["sin_s"].append([np.sin(h.skill) for h in c.humans])
     ints = {"difficulty", "quality", "tier"}
     return {k: np.asarray(v, dtype=np.int64 if k in ints else np.float32) for k, v in rows.items()}
 
@@ -81,12 +78,6 @@ def nearest_neighbour_routes(xy: torch.Tensor, base: torch.Tensor, robot: torch.
         left.scatter_(2, best.unsqueeze(-1), False)
         here = torch.where(live, best, here)
     return position[:, :j].long(), leg[:, :j]
-
-
-def _overlap(start: torch.Tensor, end: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor) -> torch.Tensor:
-    """Seconds of ``[start, end]`` (B, m) inside every ``[lo, hi]`` (B, n) -> (B, n, m)."""
-    return (torch.minimum(end.unsqueeze(1), hi.unsqueeze(2)) - torch.maximum(start.unsqueeze(1), lo.unsqueeze(2))
-            ).clamp(min=0.0)
 
 
 def fatigue(hours: torch.Tensor) -> torch.Tensor:
@@ -201,7 +192,7 @@ def _humans(named: dict[str, tuple[tuple[torch.Tensor, torch.Tensor], torch.Tens
     mine = torch.nn.functional.one_hot(owner.clamp(min=0), k).to(start.dtype) * (owner >= 0).unsqueeze(-1).to(
         start.dtype)  # (B, m, k)
     same = mine @ mine.transpose(1, 2)  # (B, m, m): both jobs of one human
-    u = ((_overlap(start, end, start - WINDOW_S, start) * same).sum(-1) / WINDOW_S).clamp(max=1.0)  # busy share
+    u = ((window_overlap(start, duration, WINDOW_S) * same).sum(-1) / WINDOW_S).clamp(max=1.0)  # busy share
     count = mine.sum(1)  # (B, k)
     per = count.clamp(min=1.0)
     out = start.new_zeros(start.shape[0], k, HUMAN_DIM)
