@@ -51,6 +51,8 @@ def test_welch_of_two_constant_samples():
     assert welch([5.0, 5.0], [5.0, 5.0, 5.0])[2] == 1.0
     t, _, p = welch([6.0, 6.0], [5.0, 5.0])
     assert t == math.inf and p == 0.0
+    # scipy alone rounds the spread of [0.1] * 3 to ~1e-17 and answers t = -4.6e15, p = 1.8e-46
+    assert welch([0.1] * 3, [0.2] * 3) == (-math.inf, 4.0, 0.0)
 
 
 def test_welch_needs_two_values_per_sample():
