@@ -5,26 +5,29 @@ starts from then on (children, and their children: Ray's head processes, agents 
 MLflow server and its workers), and when the parent ends, even by SIGKILL, it stops them: SIGTERM,
 then SIGKILL after a grace period; those named with ``stop_last`` (a tracking server) after the
 others, so that stopped cells can still log to it. It learns of the end from its stdin, a pipe only the parent
-holds: the pipe closes when the parent dies. Linux (``/proc``) only; elsewhere nothing is guarded.
-Ray's own clean-up is not enough on its own: its agents outlive a SIGKILLed driver for minutes.
+holds: the pipe closes when the parent dies. The process table is psutil's (a ``psutil.Process`` is a pid
+and its creation time, so a recycled pid is not taken for ours); POSIX only (``select`` on a pipe, sessions),
+elsewhere nothing is guarded. Ray's own clean-up is not enough on its own: its agents outlive a SIGKILLed
+driver for minutes.
 """
 
 from __future__ import annotations
 
 import os
-import signal
+import select
 import subprocess
 import sys
 import time
-from pathlib import Path
+
+import psutil
 
 
 def start_guard() -> subprocess.Popen | None:
     """A small process, in its own session, that kills every process the driver starts from now on
     (Ray's, the tracking server, their children) once the driver ends, however it ends."""
-    if not Path("/proc").is_dir():
+    if os.name != "posix":
         return None
-    children = [str(pid) for pid, (ppid, _, _) in _processes().items() if ppid == os.getpid()]
+    children = [str(child.pid) for child in psutil.Process().children()]
     return subprocess.Popen([sys.executable, "-m", "aehrl_core.guard", str(os.getpid()), *children],
                             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
@@ -48,36 +51,20 @@ def stop_guard(guard: subprocess.Popen | None) -> None:
         guard.kill()
 
 
-def _processes() -> dict[int, tuple[int, int, str]]:
-    """``pid -> (parent pid, start time, state)`` from /proc."""
-    table = {}
-    for entry in os.scandir("/proc"):
-        if entry.name.isdigit():
-            try:
-                with open(f"/proc/{entry.name}/stat", encoding="ascii", errors="replace") as fh:
-                    fields = fh.read().rsplit(")", 1)[1].split()
-            except (OSError, IndexError):
-                continue
-            table[int(entry.name)] = (int(fields[1]), int(fields[19]), fields[0])
-    return table
-
-
 def _guard(driver: int, ignore: set[int]) -> None:
-    import select
-
-    tracked: dict[int, tuple[int, int]] = {}  # pid -> (start time: a recycled pid is not ours, parent)
+    tracked: dict[int, tuple[psutil.Process, int]] = {}  # pid -> (the process, its first parent)
     last: set[int] = set()
     buffer = b""
 
     def scan() -> None:
-        table = _processes()
-        children: dict[int, list[int]] = {}
-        for pid, (ppid, _, _) in table.items():
-            children.setdefault(ppid, []).append(pid)
+        table, children = {}, {}
+        for proc in psutil.process_iter(["ppid"]):
+            table[proc.pid] = proc
+            children.setdefault(proc.info["ppid"], []).append(proc.pid)
         todo = [p for p in children.get(driver, []) if p not in ignore and p != os.getpid()] + list(tracked)
         while todo:
             pid = todo.pop()
-            if pid in table and tracked.setdefault(pid, table[pid][1::-1])[0] == table[pid][1]:
+            if pid in table and tracked.setdefault(pid, (table[pid], table[pid].info["ppid"]))[0] == table[pid]:
                 todo.extend(p for p in children.get(pid, []) if p not in tracked)
 
     def in_last(pid: int) -> bool:
@@ -100,27 +87,37 @@ def _guard(driver: int, ignore: set[int]) -> None:
             *lines, buffer = buffer.split(b"\n")
             last.update(int(line.split()[1]) for line in lines if line.startswith(b"last "))
     scan()
-    _stop([p for p in tracked if not in_last(p)], tracked)
-    _stop([p for p in tracked if in_last(p)], tracked)
+    _stop([proc for pid, (proc, _) in tracked.items() if not in_last(pid)])
+    _stop([proc for pid, (proc, _) in tracked.items() if in_last(pid)])
 
 
-def _stop(pids: list[int], tracked: dict[int, tuple[int, int]], grace: float = 10.0) -> None:
+def _stop(procs: list[psutil.Process], grace: float = 10.0) -> None:
     """SIGTERM, then SIGKILL what is still running after ``grace`` seconds."""
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        table = _processes()
-        alive = [p for p in pids if p in table and table[p][1] == tracked[p][0] and table[p][2] != "Z"]
-        for pid in alive:
+    alive = _running(procs)
+    for stop, wait in ((psutil.Process.terminate, grace), (psutil.Process.kill, 0.0)):
+        for proc in alive:
             try:
-                os.kill(pid, sig)
-            except ProcessLookupError:
+                stop(proc)  # psutil checks the creation time first: a recycled pid is left alone
+            except psutil.Error:
                 pass
-        deadline = time.time() + (grace if sig == signal.SIGTERM else 0)
-        while alive and time.time() < deadline:
+        deadline = time.monotonic() + wait
+        while alive and time.monotonic() < deadline:
             time.sleep(0.2)
-            table = _processes()
-            alive = [p for p in alive if p in table and table[p][1] == tracked[p][0] and table[p][2] != "Z"]
-        if not alive:
+            alive = _running(alive)
+        if not (alive := _running(alive)):
             return
+
+
+def _running(procs: list[psutil.Process]) -> list[psutil.Process]:
+    """Those still running: not ended, not a zombie waiting for its parent, not a recycled pid."""
+    out = []
+    for proc in procs:
+        try:
+            if proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE:
+                out.append(proc)
+        except psutil.Error:
+            pass
+    return out
 
 
 if __name__ == "__main__":

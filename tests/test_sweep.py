@@ -10,6 +10,7 @@ import subprocess
 import time
 from pathlib import Path
 
+import psutil
 import pytest
 
 from aehrl_core.config.sweep import load_sweep, plan_cells
@@ -169,23 +170,16 @@ def local_ray():
     ray.shutdown()
 
 
-def _descendants(root: int) -> set[int]:
-    from aehrl_core.guard import _processes
-
-    table, out, todo = _processes(), set(), [root]
-    while todo:
-        pid = todo.pop()
-        kids = [p for p, (ppid, _, _) in table.items() if ppid == pid]
-        out.update(kids)
-        todo.extend(kids)
+def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
+    """Those still running (psutil compares creation times: a recycled pid is not one of them), zombies aside."""
+    out = []
+    for proc in procs:
+        try:
+            if proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE:
+                out.append(proc)
+        except psutil.NoSuchProcess:
+            pass
     return out
-
-
-def _alive(pids: set[int]) -> set[int]:
-    from aehrl_core.guard import _processes
-
-    table = _processes()
-    return {p for p in pids if p in table and table[p][2] != "Z"}
 
 
 def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request,
@@ -211,14 +205,14 @@ def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(t
     else:
         driver.kill()
         pytest.fail(f"no finished cell in time: {driver.communicate()}")
-    started = _descendants(driver.pid)  # Ray's processes, its workers, the MLflow server, the guard
+    started = psutil.Process(driver.pid).children(recursive=True)  # Ray's, its workers, the MLflow server, the guard
     assert started
     driver.send_signal(signal.SIGKILL)
     driver.communicate(timeout=60)
     deadline = time.time() + 60
     while _alive(started) and time.time() < deadline:
         time.sleep(0.5)
-    assert not _alive(started), [Path(f"/proc/{p}/cmdline").read_text()[:100] for p in _alive(started)]
+    assert not _alive(started), [" ".join(p.cmdline())[:100] for p in _alive(started)]
 
     finished = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")}
     assert list(finished) == [short.name]
