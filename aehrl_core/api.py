@@ -22,13 +22,13 @@ from aehrl_core.config.scenario import ScenarioConfig, load_scenario_config
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import IndexedPlan, Plan
 from aehrl_core.domain.result import SimulationResult
+from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.domain.streams import SPLITS
 from aehrl_core.errors import ArgumentError, ConfigError
 from aehrl_core.files import atomic_write
 from aehrl_core.plugins import Plugins, default_plugins, nearest
 
 PROJECT_ROOT = SOURCE_ROOT  #: the checkout's root; bundled files: aehrl_core.config.bundled
-ScenarioLike = Any  # a scenario object, a ScenarioConfig, a path or a setting name
 DEFAULT_SCENARIO_TYPE = "surveillance"
 
 
@@ -47,10 +47,10 @@ def scenario_path(name: str | Path) -> Path:
                       source=str(name))
 
 
-def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None):
+def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None) -> Scenario:
     """A configured scenario object from a file, a name, a config, or the default (``None``)."""
     plugins = plugins or default_plugins()
-    if spec is not None and hasattr(spec, "simulate") and hasattr(spec, "decision_fields"):
+    if isinstance(spec, Scenario):
         return spec
     if spec is None:
         cls = plugins.scenarios.get(DEFAULT_SCENARIO_TYPE)
@@ -108,13 +108,15 @@ def simulate(context: Any, plan: Any, *, scenario: ScenarioLike = None, fidelity
              seed: int | None = None) -> SimulationResult:
     """Simulate ``plan`` on ``context`` (either may be a path, a dict or a model).
 
-    Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed`` or an unknown ``fidelity``.
+    Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed`` or a ``fidelity`` the scenario
+    does not offer (``scenario.fidelities``).
     """
     if seed is not None:
         _non_negative("seed", seed)
-    if fidelity is not None and fidelity not in ("kinematic", "physics"):
-        raise ArgumentError(f"unknown fidelity '{fidelity}' (known: kinematic, physics)")
     scenario = load_scenario(scenario)
+    if fidelity is not None and fidelity not in scenario.fidelities:
+        raise ArgumentError(f"unknown fidelity '{fidelity}'{nearest(str(fidelity), list(scenario.fidelities))} "
+                            f"(known: {', '.join(scenario.fidelities)})")
     context = load_context(context, scenario=scenario)
     _, indexed = load_plan(plan, context, scenario=scenario)
     return scenario.simulate(context, indexed, fidelity=fidelity, seed=seed)

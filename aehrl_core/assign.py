@@ -15,16 +15,20 @@ import math
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import torch
 
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
+from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train import checkpoint as ck
+
+if TYPE_CHECKING:
+    from aehrl_core.models.hierarchy import HierarchicalPolicy
 
 
 #: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
@@ -100,7 +104,7 @@ def transform_context(context: Context, transform: Transform) -> Context:
     return context.model_copy(update={"humans": list(humans), "robots": list(robots), "tasks": list(tasks)})
 
 
-def map_back(scenario, choice: dict[str, np.ndarray], transform: Transform) -> dict[str, np.ndarray]:
+def map_back(scenario: Scenario, choice: dict[str, np.ndarray], transform: Transform) -> dict[str, np.ndarray]:
     """A plan (index arrays) for the transformed copy, as the same plan on the original context.
 
     Symmetries leave indices alone; permutations map task positions and entity values back.
@@ -130,7 +134,7 @@ def _count(name: str, value: Any, least: int) -> int:
 class TrainedPolicy:
     """A checkpoint's policy with its scenario. Decoding is greedy unless asked for more (see the module)."""
 
-    def __init__(self, policy, scenario, meta: dict[str, Any], path: Path) -> None:
+    def __init__(self, policy: HierarchicalPolicy, scenario: Scenario, meta: dict[str, Any], path: Path) -> None:
         self.policy, self.scenario, self.meta, self.path = policy.eval(), scenario, meta, path
 
     @property
@@ -213,7 +217,7 @@ class TrainedPolicy:
         return {o: {a: w[0] for a, w in att.items()} for o, att in (out.attention or {}).items()}
 
 
-def load_policy(path: str | Path, *, scenario: Any = None) -> TrainedPolicy:
+def load_policy(path: str | Path, *, scenario: ScenarioLike = None) -> TrainedPolicy:
     """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``; weights load with ``weights_only=True``."""
     from aehrl_core.api import load_scenario
     from aehrl_core.config.hierarchy import load_hierarchy

@@ -20,9 +20,10 @@ _hookspec = pluggy.HookspecMarker("aehrl")
 
 @_hookspec
 def aehrl_register_scenarios(registry: Registry) -> None:
-    """Add scenario types (``type:`` of a scenario YAML), each a :class:`aehrl_core.domain.scenario.Scenario`.
+    """Add scenario types (``type:`` of a scenario YAML): classes that implement
+    :class:`aehrl_core.domain.scenario.Scenario` (optionally its ``PlanStateHook`` and ``UpperBoundHook``).
 
-    Called when a scenario file is loaded or ``aehrl plugins`` lists parts.
+    Called when a scenario file is loaded or ``aehrl plugins`` lists parts. ``docs/hooks.md`` shows the contract.
     """
 
 

@@ -25,11 +25,15 @@ import time
 from collections import deque
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from aehrl_core.config.sweep import Cell, SweepConfig, load_sweep, plan_cells
+from aehrl_core.domain.scenario import Scenario
 from aehrl_core.errors import AehrlError
 from aehrl_core.guard import start_guard, stop_guard, stop_last
+
+if TYPE_CHECKING:
+    from aehrl_core.plugins import Plugins
 
 TAG_SWEEP, TAG_CELL = "aehrl.sweep", "aehrl.cell"
 REPORT = "evaluation.json"
@@ -101,7 +105,8 @@ def run_cell(cell: Cell, tracking_uri: str, sweep_name: str) -> dict[str, Any]:
     return {"report": report, "train_run_id": train_run_id, "evaluation_run_ids": ids}
 
 
-def _train_cell(cell: Cell, scenario, tracking_uri: str, tags: dict[str, str], plugins) -> str | None:
+def _train_cell(cell: Cell, scenario: Scenario, tracking_uri: str, tags: dict[str, str], plugins: Plugins
+                ) -> str | None:
     from aehrl_core.config.hierarchy import load_hierarchy
     from aehrl_core.config.loader import parse_text
     from aehrl_core.tracking import Tracker

@@ -8,6 +8,7 @@ from typing import Any
 
 from aehrl_core.config.loader import Document, read_document, validate
 from aehrl_core.domain.context import Context
+from aehrl_core.domain.scenario import ScenarioLike
 
 #: kind -> (does this document look like it?, check it) in the order they are tried
 Checker = Callable[[Document, Any, Any], None]
@@ -65,7 +66,7 @@ def detect(doc: Document) -> str | None:
     return next((kind for kind, (looks, _) in KINDS.items() if looks(doc)), None)
 
 
-def validate_file(path: str | Path, *, scenario: Any = None, context: Context | None = None) -> str:
+def validate_file(path: str | Path, *, scenario: ScenarioLike = None, context: Context | None = None) -> str:
     """Validate one file; returns its kind, raises a positioned ConfigError when it is bad."""
     doc = read_document(path)
     kind = detect(doc)

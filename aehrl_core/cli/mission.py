@@ -44,7 +44,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml), e.g. from aehrl generate")
     p.add_argument("plan", metavar="PLAN", help="plan file (.json or .yaml), e.g. from aehrl baseline or assign")
     p.add_argument("--scenario", help="scenario (human model, deadline, physics settings); default: surveillance")
-    p.add_argument("--fidelity", choices=("kinematic", "physics"), help="simulator (default: the scenario's)")
+    p.add_argument("--fidelity", help="simulator, one the scenario offers (default: the scenario's)")
     p.add_argument("--seed", type=int, help="also draw the sampled score with this seed (non-negative)")
     p.add_argument("--json", action="store_true", help="print the whole result as JSON")
     p.set_defaults(handler=cmd_simulate)

@@ -20,3 +20,8 @@ class DecisionField:
     def choices(self, ids: list[str]) -> list[str]:
         """Every value this field may take for a team whose entities of this kind are ``ids``."""
         return ([self.token] if self.token else []) + list(ids)
+
+    @property
+    def offset(self) -> int:
+        """Index of entity 0 in this field's index arrays: 1 when the token takes index 0, else 0."""
+        return 1 if self.token else 0

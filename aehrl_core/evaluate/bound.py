@@ -1,6 +1,7 @@
 """How far from optimal: the scenario's optional upper bound on a context's score (issue 11).
 
-A scenario may offer ``upper_bound(context) -> float | None``: no plan's expected score on the
+A scenario may offer ``upper_bound(context) -> float | None``
+(:class:`~aehrl_core.domain.scenario.UpperBoundHook`): no plan's expected score on the
 context exceeds it (docs/hooks.md). The engine reads it through :func:`upper_bound`, so a scenario
 without the hook -- or one that returns None -- simply reports no bound.
 """
@@ -8,13 +9,13 @@ without the hook -- or one that returns None -- simply reports no bound.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from aehrl_core.domain.context import Context
+from aehrl_core.domain.scenario import Scenario, UpperBoundHook
 
 
-def upper_bound(scenario: Any, context: Any) -> float | None:
+def upper_bound(scenario: Scenario, context: Context) -> float | None:
     """The scenario's bound on the expected score of any plan on ``context``; None without the hook."""
-    hook = getattr(scenario, "upper_bound", None)
-    return None if hook is None else hook(context)
+    return scenario.upper_bound(context) if isinstance(scenario, UpperBoundHook) else None
 
 
 def bound_ratios(scores: Sequence[float], bounds: Sequence[float]) -> list[float]:

@@ -10,8 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from aehrl_core.domain.scenario import Scenario
 
-def log_evaluation(report: dict[str, Any], path: Path, scenario, tracking_uri: str | None,
+
+def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, tracking_uri: str | None,
                    pictures: bool = True) -> list[str]:
     """Log every contender of ``report`` as an evaluation run; returns their run ids."""
     import tempfile
@@ -46,7 +48,7 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario, tracking_uri: s
     return ids
 
 
-def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario, tmp: Path) -> list[Path]:
+def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario, tmp: Path) -> list[Path]:
     """The first evaluation context's timeline and map under this contender's plan, and its attention."""
     from aehrl_core.evaluate import plots
     from aehrl_core.evaluate.runner import plan_seed

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.stats import mean_std
@@ -126,7 +127,7 @@ def _worker_init(scenario_type: str, config: dict) -> None:
     _W["scenario"] = ae.load_scenario(cls.Config.model_validate(config))
 
 
-def _run_baseline(scenario, name: str, index: int, seed: int, budget: int | None) -> dict[str, float]:
+def _run_baseline(scenario: Scenario, name: str, index: int, seed: int, budget: int | None) -> dict[str, float]:
     context = scenario.context("evaluation", seed, index)
     t0 = time.perf_counter()
     plan = scenario.plugins.baselines.get(name)(scenario, context, seed=plan_seed(seed, index), budget=budget)
@@ -139,13 +140,13 @@ def _baseline_job(args) -> tuple[int, dict[str, float]]:
     return index, _run_baseline(_W["scenario"], name, index, seed, budget)
 
 
-def _score(scenario, context, plan, seed: int, index: int, seconds: float) -> dict[str, float]:
+def _score(scenario: Scenario, context, plan, seed: int, index: int, seconds: float) -> dict[str, float]:
     result = scenario.simulate(context, plan, seed=sample_seed(seed, index))
     return {"expected": result.expected, "normalised": result.normalised, "sampled": result.sampled,
             "makespan": result.makespan, "seconds": seconds, "bound": upper_bound(scenario, context)}
 
 
-def _learned_rows(contender: Contender, scenario, seed: int, todo: list[int], chunk: int = 50):
+def _learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list[int], chunk: int = 50):
     """Yield ``(index, row)``: greedy (or best-of-N) plans decoded in batches; time per plan = batch time / size."""
     from aehrl_core.assign import load_policy
 
@@ -163,11 +164,11 @@ def _learned_rows(contender: Contender, scenario, seed: int, todo: list[int], ch
             yield n, _score(scenario, context, plan, seed, n, per_plan)
 
 
-def _parts_file(out: Path, contender: Contender, scenario, seed: int) -> Path:
+def _parts_file(out: Path, contender: Contender, scenario: Scenario, seed: int) -> Path:
     return out.with_name(out.name + ".parts") / f"{contender.key(scenario.name, seed)}.jsonl"
 
 
-def evaluate(specs: Sequence[str], scenario: Any = "setting_a", *, episodes: int = 500, seed: int = 0,
+def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, episodes: int = 500, seed: int = 0,
              samples: int = 1, out: str | Path | None = None, workers: int | None = None,
              tracking: bool = True, tracking_uri: str | None = None, progress: bool = True) -> dict[str, Any]:
     """Evaluate contenders on ``episodes`` contexts ``("evaluation", seed, 0..)``; returns (and writes) the report."""

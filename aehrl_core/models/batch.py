@@ -9,6 +9,7 @@ import numpy as np
 import torch
 
 from aehrl_core.domain.context import Context
+from aehrl_core.domain.scenario import PlanStateHook, Scenario
 
 ATTRIBUTES = ("humans", "robots", "tasks")
 
@@ -53,7 +54,7 @@ class ContextBatch:
         return self._map(lambda t: t.to(device))
 
     @classmethod
-    def from_contexts(cls, scenario, contexts: Sequence[Context]) -> ContextBatch:
+    def from_contexts(cls, scenario: Scenario, contexts: Sequence[Context]) -> ContextBatch:
         feats = [scenario.features(c) for c in contexts]
         sizes = {tuple(f[a].shape[0] for a in ATTRIBUTES) for f in feats}
         if len(sizes) != 1:
@@ -61,6 +62,6 @@ class ContextBatch:
         stack = {a: torch.from_numpy(np.stack([f[a] for f in feats])) for a in ATTRIBUTES}
         xy = torch.tensor([[(t.x / c.area[0], t.y / c.area[1]) for t in c.tasks] for c in contexts],
                           dtype=torch.float32)
-        hook = getattr(scenario, "plan_inputs", None)
-        inputs = {k: torch.from_numpy(v) for k, v in hook(contexts).items()} if hook is not None else {}
+        inputs = ({k: torch.from_numpy(v) for k, v in scenario.plan_inputs(contexts).items()}
+                  if isinstance(scenario, PlanStateHook) else {})
         return cls(stack["humans"], stack["robots"], stack["tasks"], xy, inputs)

@@ -25,6 +25,7 @@ from aehrl_core.config.hierarchy import HierarchyConfig
 from aehrl_core.config.parts import resolve
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
+from aehrl_core.domain.scenario import PlanStateHook, Scenario
 from aehrl_core.models.action_embedding import ActionEmbedding
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.embedding import RecurrentEmbedding
@@ -63,14 +64,14 @@ class Option(nn.Module):
 class HierarchicalPolicy(nn.Module):
     """Shapes: ContextBatch (B contexts of one team size) -> PolicyOut."""
 
-    def __init__(self, config: HierarchyConfig, scenario, plugins: Plugins) -> None:
+    def __init__(self, config: HierarchyConfig, scenario: Scenario, plugins: Plugins) -> None:
         super().__init__()
         self.config = config
         self.scenario = scenario
         d = config.embedding.d
         by_name = {f.name: f for f in scenario.decision_fields}
         dims = scenario.feature_dims()
-        self.plan_hook = None if config.paper else getattr(scenario, "plan_state", None)
+        self.plan_hook = scenario.plan_state if isinstance(scenario, PlanStateHook) and not config.paper else None
         plan_dims = scenario.plan_state_dims() if self.plan_hook is not None else None
         options, owner = [], {}
         for n, opt in enumerate(config.options):
@@ -149,7 +150,7 @@ def _paper(config, **off):
     return config.model_copy(update={k: v for k, v in off.items() if k in type(config).model_fields})
 
 
-def build_policy(config: HierarchyConfig, scenario, plugins: Plugins, *, seed: int) -> HierarchicalPolicy:
+def build_policy(config: HierarchyConfig, scenario: Scenario, plugins: Plugins, *, seed: int) -> HierarchicalPolicy:
     """A freshly initialised policy; the weights depend on ``seed`` only (the global RNG is restored)."""
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(seed)

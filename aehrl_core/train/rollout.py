@@ -16,6 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aehrl_core.domain.context import Context
+from aehrl_core.domain.scenario import CompiledContext, Scenario
+
 #: ``(split, seed, index)`` names a context of a stream
 ContextKey = tuple[str, int, int]
 
@@ -54,7 +57,7 @@ def _init(scenario_type: str, config: dict, parent: int) -> None:
     _WORKER["cache"] = {}
 
 
-def _compiled(scenario, cache: dict, key: ContextKey):
+def _compiled(scenario: Scenario, cache: dict, key: ContextKey) -> tuple[Context, CompiledContext]:
     hit = cache.get(key)
     if hit is None:
         if len(cache) > 4096:
@@ -64,7 +67,7 @@ def _compiled(scenario, cache: dict, key: ContextKey):
     return hit
 
 
-def score_jobs(scenario, cache: dict, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
     """Per job, ``(score, makespan, sum of points)`` per plan: the expected score, or a sampled one with seeds."""
     from aehrl_core.domain.plan import IndexedPlan
 
@@ -88,7 +91,7 @@ def _work(jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
 class Scorer:
     """Scores batches of plans, in ``workers`` spawned processes (0: in this process)."""
 
-    def __init__(self, scenario, workers: int) -> None:
+    def __init__(self, scenario: Scenario, workers: int) -> None:
         self.scenario, self.workers = scenario, workers
         self.cache: dict = {}
         self.pool = None

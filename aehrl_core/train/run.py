@@ -22,6 +22,7 @@ import torch
 
 from aehrl_core.config.hierarchy import HierarchyConfig, hierarchy_path, load_hierarchy
 from aehrl_core.config.loader import Document, validate
+from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.models.hierarchy import build_policy
 from aehrl_core.train import checkpoint as ck
@@ -62,11 +63,11 @@ def resolve_trainer(kind: str, params: Mapping[str, Any], overrides: Mapping[str
     return cls, validate(cls.Config, Document({**params, **overrides}, "command line (--set/--iterations)", None))
 
 
-def _default_out(hierarchy: HierarchyConfig, scenario, seed: int) -> Path:
+def _default_out(hierarchy: HierarchyConfig, scenario: Scenario, seed: int) -> Path:
     return Path("runs") / f"{hierarchy.name.lower()}-{scenario.name}-s{seed}"
 
 
-def _meta(hierarchy: HierarchyConfig, scenario, config: PPOConfig, seed: int, **extra) -> dict[str, Any]:
+def _meta(hierarchy: HierarchyConfig, scenario: Scenario, config: PPOConfig, seed: int, **extra) -> dict[str, Any]:
     return {"format": ck.FORMAT, "model": hierarchy.name, "setting": scenario.name, "seed": seed,
             "hierarchy": hierarchy.model_dump(mode="json"),
             "trainer": {"type": hierarchy.trainer.type, **config.model_dump(mode="json")},
@@ -81,7 +82,7 @@ def _raise_interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler s
     raise _Interrupted()
 
 
-def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Any = "setting_a", *,
+def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: ScenarioLike = "setting_a", *,
           iterations: int | None = None, seed: int = 0, out: str | Path | None = None,
           tracking_uri: str | None = None, tracking: bool = True, device: str = "cpu",
           overrides: Mapping[str, Any] | None = None, resume: str | Path | None = None,

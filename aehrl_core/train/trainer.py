@@ -19,6 +19,7 @@ import time
 import numpy as np
 import torch
 
+from aehrl_core.domain.scenario import Scenario
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.train.baselines import shared_advantages, value_advantages
@@ -49,7 +50,7 @@ class PPOTrainer:
 
     Config = PPOConfig
 
-    def __init__(self, policy: HierarchicalPolicy, scenario, config: PPOConfig, *, seed: int,
+    def __init__(self, policy: HierarchicalPolicy, scenario: Scenario, config: PPOConfig, *, seed: int,
                  scorer: Scorer, device: str = "cpu") -> None:
         self.policy, self.scenario, self.config = policy, scenario, config
         self.seed, self.scorer, self.device = seed, scorer, torch.device(device)

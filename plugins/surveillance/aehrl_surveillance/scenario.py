@@ -7,7 +7,7 @@ planner -- and is what the engine gets from ``plugins.scenarios.get("surveillanc
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from typing import Literal
+from typing import Literal, get_args
 
 import numpy as np
 from pydantic import Field, ValidationInfo, field_validator, model_validator
@@ -87,6 +87,7 @@ class SurveillanceScenario:
 
     Config = SurveillanceConfig
     decision_fields: tuple[DecisionField, ...] = FIELDS
+    fidelities: tuple[str, ...] = get_args(Fidelity)
 
     def __init__(self, config: SurveillanceConfig, plugins: Plugins) -> None:
         self.config = config
