@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import shutil
+from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
-from helpers import EXAMPLES
+from helpers import EXAMPLES, GATE_PLUGIN
 
 
 @pytest.fixture(scope="session")
@@ -31,3 +34,37 @@ def one_torch_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(before)
+
+
+@pytest.fixture(scope="session")
+def _migrated_store(tmp_path_factory) -> Path:
+    """An empty MLflow SQLite store, its schema made once a session: MLflow's alembic migrations of a
+    fresh database take 5-20 s on the 2-core machine, a copy of the file a few milliseconds."""
+    from mlflow.tracking import MlflowClient
+
+    path = tmp_path_factory.mktemp("migrated-store") / "mlflow.db"
+    MlflowClient(f"sqlite:///{path}").search_experiments()
+    return path
+
+
+@pytest.fixture
+def mlflow_store(_migrated_store, tmp_path) -> Callable[..., str]:
+    """``mlflow_store(folder=tmp_path)``: a fresh copy of the migrated store as ``folder/mlflow.db``, its URI."""
+
+    def make(folder: Path = tmp_path) -> str:
+        folder.mkdir(parents=True, exist_ok=True)
+        shutil.copy(_migrated_store, folder / "mlflow.db")
+        return f"sqlite:///{folder / 'mlflow.db'}"
+
+    return make
+
+
+@pytest.fixture
+def gated_trainer(monkeypatch):
+    """The ``gated`` test trainer registered in this process as well (tests/data/plugins/gate on sys.path)."""
+    from aehrl_core.plugins import default_plugins
+
+    monkeypatch.syspath_prepend(str(GATE_PLUGIN))
+    default_plugins.cache_clear()
+    yield
+    default_plugins.cache_clear()  # the next caller builds the plugins again, without it

@@ -11,6 +11,8 @@ ROOT = Path(__file__).resolve().parent.parent
 #: copy of ../shared/examples (worked missions with their exact results), so a clean clone has them
 EXAMPLES = ROOT / "tests" / "data" / "examples"
 AEHRL = [sys.executable, "-m", "aehrl_core.cli"]
+#: the ``gated`` test trainer (PPO that stops at ``gate_at`` until ``$AEHRL_TEST_GATE/open`` exists)
+GATE_PLUGIN = ROOT / "tests" / "data" / "plugins" / "gate"
 
 
 def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
@@ -40,3 +42,8 @@ def run_main(capsys, *args: str) -> subprocess.CompletedProcess:
         code = exc.code
     out, err = capsys.readouterr()
     return subprocess.CompletedProcess(args, code, out, err)
+
+
+def with_gate_plugin() -> str:
+    """``PYTHONPATH`` with the gated test trainer (tests/data/plugins/gate) on it."""
+    return os.pathsep.join(filter(None, [str(GATE_PLUGIN), os.environ.get("PYTHONPATH")]))

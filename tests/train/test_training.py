@@ -6,7 +6,6 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
@@ -14,7 +13,8 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.errors import AehrlError, CheckpointError, ConfigError
-from helpers import EXAMPLES, ROOT, assert_one_line_error, run_cli
+from aehrl_core.train import checkpoint as ck
+from helpers import AEHRL, EXAMPLES, GATE_PLUGIN, ROOT, assert_one_line_error, run_cli, run_main, with_gate_plugin
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
         "validate_every": 2, "workers": 0, "threads": 1}
@@ -103,44 +103,77 @@ def test_train_refuses_bad_input_and_overwriting(tmp_path):
         ae.load_policy(tmp_path / "nowhere")
 
 
-def _mlflow_history(uri, run_id, key):
+GATED_HRL2 = ROOT / "tests" / "data" / "sweep" / "gated" / "hrl2.yaml"  # hrl2 trained by the gated test trainer
+KILL_AT, KILL_TOTAL = 4, 8  # the killed run stops after its second checkpoint (validate_every 2) of eight iterations
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory, one_torch_thread):
+    """The run the killed one must equal: the same file, seed and settings, trained through in one go."""
+    from aehrl_core.plugins import default_plugins
+
+    out = tmp_path_factory.mktemp("uninterrupted") / "run"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.syspath_prepend(str(GATE_PLUGIN))
+        mp.delenv("AEHRL_TEST_GATE", raising=False)  # no gate folder: plain PPO
+        default_plugins.cache_clear()
+        try:
+            ae.train_model(GATED_HRL2, "setting_a", iterations=KILL_TOTAL, seed=3, out=out, tracking=False,
+                           overrides={**TINY, "gate_at": KILL_AT}, progress=False)
+        finally:
+            default_plugins.cache_clear()
+    return out
+
+
+def _mlflow_metrics(uri, run_id) -> dict[str, dict[int, float]]:
+    """Every metric of a run: ``{key: {step: value}}``, the whole history of each."""
     from mlflow.tracking import MlflowClient
 
-    return MlflowClient(uri).get_metric_history(run_id, key)
+    client = MlflowClient(uri)
+    return {key: {m.step: m.value for m in client.get_metric_history(run_id, key)}
+            for key in client.get_run(run_id).data.metrics}
 
 
-@pytest.mark.slow  # 60-90 s each on the 2-core machine
+@pytest.mark.slow  # ~15 s each on the 2-core machine
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
-def test_killed_run_resumes_and_logs_every_iteration_once(tmp_path, how):
-    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
-    out = tmp_path / "run"
-    args = [sys.executable, "-m", "aehrl_core.cli", "train", "hrl2", "--iterations", "12", "--out", str(out),
-            "--tracking-uri", uri, "--quiet", *TINY_ARGS]
-    proc = subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+def test_killed_run_resumes_and_logs_what_an_uninterrupted_run_logs(tmp_path, how, mlflow_store, uninterrupted,
+                                                                    gated_trainer, capsys):
+    from mlflow.tracking import MlflowClient
+
+    uri, out, gate = mlflow_store(), tmp_path / "run", tmp_path / "gate"
+    gate.mkdir()
+    args = [*AEHRL, "train", GATED_HRL2, "--iterations", KILL_TOTAL, "--seed", 3, "--out", out, "--tracking-uri", uri,
+            "--quiet", *TINY_ARGS, "--set", f"gate_at={KILL_AT}"]
+    env = {**os.environ, "AEHRL_TEST_GATE": str(gate), "PYTHONPATH": with_gate_plugin()}
+    proc = subprocess.Popen([str(a) for a in args], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
-    while time.time() < deadline:  # wait for a checkpoint past the first one, then kill mid-run
-        if (out / "metrics.jsonl").exists() and len((out / "metrics.jsonl").read_text().splitlines()) >= 4:
-            break
-        time.sleep(0.2)
-    else:
-        proc.kill()
-        pytest.fail(f"no checkpoint in time: {proc.communicate()}")
-    time.sleep(0.5)
+    while not (gate / "reached").exists():  # KILL_AT iterations done and checkpointed; the next one waits
+        if proc.poll() is not None or time.time() > deadline:
+            proc.kill()
+            pytest.fail(f"the run never reached its gate: {proc.communicate()}")
+        time.sleep(0.05)
     proc.send_signal(how)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode != 0 and "Traceback" not in err
-    run_id = (out / "model.yaml").read_text().split("run_id: ")[1].split()[0]
-    from mlflow.tracking import MlflowClient
+    run_id = ck.load_meta(out)["tracking"]["run_id"]
+    client = MlflowClient(uri)
+    assert client.get_run(run_id).info.status == ("KILLED" if how == signal.SIGTERM else "RUNNING")
+    assert sorted(_mlflow_metrics(uri, run_id)["train/score_mean"]) == list(range(KILL_AT))
 
-    status = MlflowClient(uri).get_run(run_id).info.status
-    assert status == ("KILLED" if how == signal.SIGTERM else "RUNNING")
-    logged_before = len(_mlflow_history(uri, run_id, "train/score_mean"))
-    assert 4 <= logged_before < 12
-    resumed = run_cli("train", "--resume", out, "--tracking-uri", uri, "--quiet", cwd=tmp_path)
+    resumed = run_main(capsys, "train", "--resume", out, "--tracking-uri", uri, "--quiet")  # no gate here
     assert resumed.returncode == 0, resumed.stderr
-    history = _mlflow_history(uri, run_id, "train/score_mean")
-    assert sorted(m.step for m in history) == list(range(12))
-    assert MlflowClient(uri).get_run(run_id).info.status == "FINISHED"
-    assert len((out / "metrics.jsonl").read_text().splitlines()) == 12
-    artifacts = {a.path for a in MlflowClient(uri).list_artifacts(run_id)}
+    assert client.get_run(run_id).info.status == "FINISHED"
+    expected = _metrics(uninterrupted)
+    assert len(expected) == KILL_TOTAL
+    assert _metrics(out) == expected  # every value of every step: weights, optimiser and RNG states resumed
+    logged = {k: v for k, v in _mlflow_metrics(uri, run_id).items() if not k.startswith(TIMED)}
+    for key in {k for row in expected for k in row if k != "iteration"}:
+        assert logged.pop(key) == {row["iteration"]: row[key] for row in expected if key in row}, key
+    best = ck.load_meta(uninterrupted)["validation"]
+    assert logged == {f"best/{k.split('/', 1)[1]}": {best["iteration"]: v} for k, v in best.items() if "/" in k}
+    weights = [torch.load(d / ck.WEIGHTS, weights_only=True) for d in (out, uninterrupted)]
+    assert weights[0].keys() == weights[1].keys()
+    assert all(torch.equal(weights[0][k], weights[1][k]) for k in weights[0])
+    artifacts = {a.path for a in client.list_artifacts(run_id)}
     assert {"model", "curve.png"} <= artifacts
