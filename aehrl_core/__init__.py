@@ -9,13 +9,6 @@ import os
 # --busy, docs/training.md). Set before torch is imported; a user's own setting wins.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-import pluggy  # noqa: E402
-
-__version__ = "0.1.0"
-
-#: marker for plugin hook implementations: ``@hookimpl def aehrl_register_encoders(registry): ...``
-hookimpl = pluggy.HookimplMarker("aehrl")
-
 from aehrl_core.api import (  # noqa: E402
     baseline,
     dump_data,
@@ -26,6 +19,8 @@ from aehrl_core.api import (  # noqa: E402
     simulate,
 )
 from aehrl_core.errors import AehrlError, ConfigError, PlanError  # noqa: E402
+from aehrl_core.markers import hookimpl  # noqa: E402
+from aehrl_core.version import __version__  # noqa: E402
 
 
 def load_policy(path, *, scenario=None):

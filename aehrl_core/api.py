@@ -16,9 +16,9 @@ from typing import Any
 
 import yaml
 
-from aehrl_core.config.bundled import SOURCE_ROOT, known_names, search_folders
+from aehrl_core.config.bundled import SOURCE_ROOT
 from aehrl_core.config.loader import Document, document_from, read_document, validate
-from aehrl_core.config.scenario import ScenarioConfig, load_scenario_config
+from aehrl_core.config.scenario import ScenarioConfig, load_scenario_config, scenario_path  # noqa: F401 - re-exported
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import IndexedPlan, Plan
 from aehrl_core.domain.result import SimulationResult
@@ -30,21 +30,6 @@ from aehrl_core.plugins import Plugins, default_plugins, nearest
 
 PROJECT_ROOT = SOURCE_ROOT  #: the checkout's root; bundled files: aehrl_core.config.bundled
 DEFAULT_SCENARIO_TYPE = "surveillance"
-
-
-def scenario_path(name: str | Path) -> Path:
-    """A scenario file from a path or a name (``setting_a``, ``a``) under ``./scenarios`` or the project's."""
-    path = Path(name)
-    if path.suffix in (".yaml", ".yml", ".json") or path.exists():
-        return path
-    for folder in search_folders("scenarios"):
-        for stem in (str(name), f"setting_{name}"):
-            candidate = folder / f"{stem}.yaml"
-            if candidate.exists():
-                return candidate
-    known = known_names("scenarios")
-    raise ConfigError(f"no scenario file or known scenario named '{name}' (known: {', '.join(known) or 'none'})",
-                      source=str(name))
 
 
 def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None) -> Scenario:

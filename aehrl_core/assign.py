@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 import torch
 
+from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
@@ -230,8 +231,7 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None) -> TrainedPo
     plugins = default_plugins()
     hierarchy = load_hierarchy(meta["hierarchy"], plugins=plugins)
     if scenario is None:
-        cls = plugins.scenarios.get(meta["scenario"]["type"])
-        scenario = load_scenario(cls.Config.model_validate(meta["scenario"]), plugins=plugins)
+        scenario = rebuild_scenario(meta["scenario"], plugins)
     else:
         scenario = load_scenario(scenario, plugins=plugins)
     weights = ck.load_tensors(directory / ck.WEIGHTS)

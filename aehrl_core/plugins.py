@@ -195,7 +195,7 @@ class Plugins:
             if dist is not None:
                 rows.append((name, dist.project_name, dist.version))
             else:
-                from aehrl_core import __version__
+                from aehrl_core.version import __version__
 
                 rows.append((name, "aehrl (built-in)", __version__))
         return rows

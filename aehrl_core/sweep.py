@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.config.sweep import Cell, SweepConfig, load_sweep, plan_cells
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.errors import AehrlError
@@ -78,15 +79,13 @@ def import_ray():
 
 def run_cell(cell: Cell, tracking_uri: str, sweep_name: str) -> dict[str, Any]:
     """Train (or resume) and evaluate one cell; returns its evaluation report and run ids."""
-    from aehrl_core.api import load_scenario
     from aehrl_core.evaluate.logging import log_evaluation
     from aehrl_core.evaluate.runner import evaluate
     from aehrl_core.plugins import default_plugins
     from aehrl_core.tracking import Tracker
 
     plugins = default_plugins()
-    scenario = load_scenario(plugins.scenarios.get(cell.scenario["type"]).Config.model_validate(cell.scenario),
-                             plugins=plugins)
+    scenario = rebuild_scenario(cell.scenario, plugins)
     out = Path(cell.out)
     out.mkdir(parents=True, exist_ok=True)
     tags = {TAG_SWEEP: sweep_name, TAG_CELL: cell.id}

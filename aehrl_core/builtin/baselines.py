@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from aehrl_core import hookimpl
+from aehrl_core.markers import hookimpl
 from aehrl_core.baselines.random import random_plan
 
 

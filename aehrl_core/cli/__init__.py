@@ -43,7 +43,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from aehrl_core import __version__
+    from aehrl_core.version import __version__
 
     parser = _Parser(prog="aehrl", description="Initial task assignment for multi-human multi-robot teams (AeHRL).",
                      epilog="Run 'aehrl COMMAND --help' for a command's arguments and examples.")

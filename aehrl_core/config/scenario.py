@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from aehrl_core.config.bundled import known_names, search_folders
 from aehrl_core.config.loader import Document, read_document, validate
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import ConfigError, RegistryError
 from aehrl_core.plugins import Plugins
+
+if TYPE_CHECKING:
+    from aehrl_core.domain.scenario import Scenario
 
 
 class ScenarioConfig(StrictModel):
@@ -38,3 +43,25 @@ def load_scenario_config(doc_or_path: Document | str | Path, plugins: Plugins) -
     if not isinstance(config, ScenarioConfig):
         raise ConfigError(f"scenario plugin '{config.type}': Config must subclass ScenarioConfig", source=doc.source)
     return config
+
+
+def scenario_path(name: str | Path) -> Path:
+    """A scenario file from a path or a name (``setting_a``, ``a``) under ``./scenarios`` or the project's."""
+    path = Path(name)
+    if path.suffix in (".yaml", ".yml", ".json") or path.exists():
+        return path
+    for folder in search_folders("scenarios"):
+        for stem in (str(name), f"setting_{name}"):
+            candidate = folder / f"{stem}.yaml"
+            if candidate.exists():
+                return candidate
+    known = known_names("scenarios")
+    raise ConfigError(f"no scenario file or known scenario named '{name}' (known: {', '.join(known) or 'none'})",
+                      source=str(name))
+
+
+def rebuild_scenario(saved: Mapping[str, Any], plugins: Plugins) -> Scenario:
+    """The scenario a saved config describes (a checkpoint's ``model.yaml``, a report, a sweep cell, the
+    config a worker process is started with): its ``type`` picks the registered class."""
+    cls = plugins.scenarios.get(saved["type"])
+    return cls.from_config(cls.Config.model_validate(saved), plugins)

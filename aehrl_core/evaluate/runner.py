@@ -26,10 +26,12 @@ from typing import Any
 
 import numpy as np
 
+from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.stats import mean_std
+from aehrl_core.plugins import default_plugins
 
 FORMAT = "aehrl-evaluation/1"
 LABELS = {"random": "RA"}
@@ -120,11 +122,8 @@ _W: dict[str, Any] = {}
 
 
 def _worker_init(scenario_type: str, config: dict) -> None:
-    import aehrl_core as ae
-    from aehrl_core.plugins import default_plugins
-
-    cls = default_plugins().scenarios.get(scenario_type)
-    _W["scenario"] = ae.load_scenario(cls.Config.model_validate(config))
+    del scenario_type  # also in ``config``; kept so the pool's initargs stay as they are
+    _W["scenario"] = rebuild_scenario(config, default_plugins())
 
 
 def _run_baseline(scenario: Scenario, name: str, index: int, seed: int, budget: int | None) -> dict[str, float]:

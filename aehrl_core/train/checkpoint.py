@@ -98,7 +98,7 @@ def load_meta(directory: Path) -> dict[str, Any]:
 def versions() -> dict[str, str]:
     import numpy
 
-    from aehrl_core import __version__
+    from aehrl_core.version import __version__
 
     return {"aehrl": __version__, "torch": str(torch.__version__), "numpy": numpy.__version__,
             "python": platform.python_version()}

@@ -16,8 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.scenario import CompiledContext, Scenario
+from aehrl_core.plugins import default_plugins
 
 #: ``(split, seed, index)`` names a context of a stream
 ContextKey = tuple[str, int, int]
@@ -48,12 +50,9 @@ def _exit_with_parent(parent: int) -> None:
 
 
 def _init(scenario_type: str, config: dict, parent: int) -> None:
+    del scenario_type  # also in ``config``; kept so the pool's initargs stay as they are
     _exit_with_parent(parent)
-    import aehrl_core as ae
-    from aehrl_core.plugins import default_plugins
-
-    cls = default_plugins().scenarios.get(scenario_type)
-    _WORKER["scenario"] = ae.load_scenario(cls.Config.model_validate(config))
+    _WORKER["scenario"] = rebuild_scenario(config, default_plugins())
     _WORKER["cache"] = {}
 
 

@@ -22,6 +22,7 @@ import torch
 
 from aehrl_core.config.hierarchy import HierarchyConfig, hierarchy_path, load_hierarchy
 from aehrl_core.config.loader import Document, validate
+from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.models.hierarchy import build_policy
@@ -99,7 +100,7 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
         out = Path(resume)
         meta = ck.load_meta(out)
         hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
-        scenario = load_scenario(plugins.scenarios.get(meta["scenario"]["type"]).Config.model_validate(meta["scenario"]))
+        scenario = rebuild_scenario(meta["scenario"], plugins)
         seed = int(meta["seed"])
         saved = {k: v for k, v in meta["trainer"].items() if k != "type"}
         trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
