@@ -1,0 +1,131 @@
+"""The import graph of aehrl_core and the plugins, read with ast (nothing is imported).
+
+- No cycle among modules at module level (imports under ``if TYPE_CHECKING:`` aside). ``from pkg import
+  mod`` counts as an edge to ``pkg.mod`` only; a package's implicit import of its parents does not count.
+- An import inside a function defers a heavy library (torch, mlflow, ray, matplotlib, pymunk, scipy) or
+  says why on its line or the line above (``# defers mlflow: ...``). The imports hidden in functions
+  before issue 10 that still lack a reason are counted per module in UNEXPLAINED: the count may only go
+  down (lower it when you hoist or explain one), never up.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+from helpers import ROOT
+
+HEAVY = ("torch", "mlflow", "ray", "matplotlib", "pymunk", "scipy")
+#: per module, function-level imports without a reason still left from before issue 10 (only ever lower these)
+UNEXPLAINED: dict[str, int] = {
+    "aehrl_core": 3, "aehrl_core.assign": 5, "aehrl_core.builtin.models": 4, "aehrl_core.builtin.trainers": 1,
+    "aehrl_core.cli": 2, "aehrl_core.cli.experiment": 3, "aehrl_core.cli.learn": 1, "aehrl_core.cli.mission": 3,
+    "aehrl_core.cli.pictures": 7, "aehrl_core.cli.sweep": 1, "aehrl_core.config.hierarchy": 2,
+    "aehrl_core.config.sweep": 9, "aehrl_core.demo": 9, "aehrl_core.domain.context": 1,
+    "aehrl_core.evaluate.compare": 3, "aehrl_core.evaluate.logging": 5, "aehrl_core.evaluate.plots": 1,
+    "aehrl_core.evaluate.runner": 7, "aehrl_core.plugins": 4, "aehrl_core.sweep": 20, "aehrl_core.tracking": 7,
+    "aehrl_core.train.checkpoint": 2, "aehrl_core.train.pyfunc": 3, "aehrl_core.train.rollout": 2,
+    "aehrl_core.train.run": 7, "aehrl_core.validate": 7, "aehrl_surveillance.env": 4,
+    "aehrl_surveillance.plugin": 5, "aehrl_surveillance.scenario": 9,
+}
+
+
+def _modules() -> dict[str, Path]:
+    roots = [ROOT / "aehrl_core", *sorted(p for p in (ROOT / "plugins").glob("*/aehrl_*") if p.is_dir())]
+    out = {}
+    for root in roots:
+        for path in sorted(root.rglob("*.py")):
+            parts = list(path.relative_to(root.parent).with_suffix("").parts)
+            out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _targets(node: ast.Import | ast.ImportFrom, name: str, is_package: bool) -> list[str]:
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names]
+    base = node.module or ""
+    if node.level:
+        package = name.split(".") if is_package else name.split(".")[:-1]
+        base = ".".join(package[:len(package) - node.level + 1] + ([node.module] if node.module else []))
+    subs = [f"{base}.{a.name}" for a in node.names]
+    return [t for t in subs if t in MODULES] + ([base] if any(t not in MODULES for t in subs) else [])
+
+
+def _imports(name: str, path: Path) -> tuple[list[str], list[tuple[int, str]]]:
+    """Module-level targets, and ``(line, target)`` of the imports inside functions."""
+    top: list[str] = []
+    inner: list[tuple[int, str]] = []
+
+    def walk(node: ast.AST, in_function: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                for stmt in child.orelse:
+                    walk(stmt, in_function)
+                continue
+            if isinstance(child, (ast.Import, ast.ImportFrom)):
+                for target in _targets(child, name, path.name == "__init__.py"):
+                    (inner.append((child.lineno, target)) if in_function else top.append(target))
+            walk(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)))
+
+    walk(ast.parse(path.read_text(encoding="utf-8")), False)
+    return top, inner
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components of more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_cycle_at_module_level():
+    graph = {name: {t for t in _imports(name, path)[0] if t in MODULES and t != name}
+             for name, path in MODULES.items()}
+    assert _cycles(graph) == []
+
+
+def test_cycle_finder_finds_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_imports_inside_functions_defer_a_heavy_library_or_say_why():
+    unexplained: dict[str, list[int]] = {}
+    for name, path in MODULES.items():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for line, target in _imports(name, path)[1]:
+            if target.split(".")[0] in HEAVY or "#" in lines[line - 1] or lines[line - 2].strip().startswith("#"):
+                continue
+            unexplained.setdefault(name, [])
+            if line not in unexplained[name]:
+                unexplained[name].append(line)
+    over = {name: (lines, UNEXPLAINED.get(name, 0)) for name, lines in unexplained.items()
+            if len(lines) > UNEXPLAINED.get(name, 0)}
+    assert not over, f"imports inside functions without a reason (module: (lines, allowed)): {over}"
