@@ -10,6 +10,16 @@ from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import LocatedValueError
 
 
+class ImitationConfig(StrictModel):
+    """The ``imitation:`` block of a PPO trainer: a warm start on a search baseline's plans (train/imitation.py)."""
+
+    iterations: int = Field(0, ge=0)  #: warm-start iterations at the start of training (0: off)
+    teacher: str = "local_search"  #: a baseline of the scenario's plugins
+    budget: int | None = Field(500, ge=1)  #: the teacher's simulation budget per plan
+    steps: int = Field(2, ge=1, le=1000)  #: gradient steps per warm-start iteration
+    minibatch: int = Field(128, ge=1, le=1_000_000)  #: teacher plans per gradient step
+
+
 class PPOConfig(StrictModel):
     """PPO on one-step hierarchical episodes (SPEC 6.5). Every option gets the plan's reward."""
 
@@ -35,6 +45,7 @@ class PPOConfig(StrictModel):
     validation_contexts: int = Field(64, ge=1)
     workers: int = Field(2, ge=0, le=256)  #: simulator processes (0: simulate in this process)
     threads: int = Field(2, ge=1, le=256)  #: torch intra-op threads
+    imitation: ImitationConfig = ImitationConfig()  #: the first iterations learn a teacher's plans
 
     @model_validator(mode="after")
     def _consistent(self) -> PPOConfig:

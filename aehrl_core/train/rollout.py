@@ -10,7 +10,7 @@ import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
@@ -87,6 +87,11 @@ def _work(jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
     return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
 
 
+def worker_scenario() -> Scenario:
+    """The scenario of this simulator worker (for work other than scoring, e.g. a teacher's plans)."""
+    return _WORKER["scenario"]
+
+
 class Scorer:
     """Scores batches of plans, in ``workers`` spawned processes (0: in this process)."""
 
@@ -100,12 +105,16 @@ class Scorer:
             self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
 
     def score(self, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
-        if self.pool is None or len(jobs) < 2:
-            return score_jobs(self.scenario, self.cache, jobs)
-        chunks = [list(jobs[n::self.workers]) for n in range(self.workers)]
-        results = list(self.pool.map(_work, chunks))
-        out: list = [None] * len(jobs)
-        for n, chunk in enumerate(results):
+        return self.map(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+
+    def map(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> list:
+        """``work`` over ``items`` split among the workers (one result per item, in order); ``local``
+        does the same in this process, without workers or for a single item."""
+        if self.pool is None or len(items) < 2:
+            return local(list(items))
+        chunks = [list(items[n::self.workers]) for n in range(self.workers)]
+        out: list = [None] * len(items)
+        for n, chunk in enumerate(self.pool.map(work, chunks)):
             out[n::self.workers] = chunk
         return out
 

@@ -24,6 +24,7 @@ from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.train.baselines import shared_advantages, value_advantages
 from aehrl_core.train.config import PPOConfig
+from aehrl_core.train.imitation import Imitation
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 from aehrl_core.train.rollout import Job, Scorer
 
@@ -61,6 +62,7 @@ class PPOTrainer:
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=config.lr)
         self.iterations_done = 0
         self._validation: ContextBatch | None = None
+        self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
     def _contexts(self, it: int) -> tuple[list, list]:
@@ -86,6 +88,10 @@ class PPOTrainer:
             group["lr"] = cfg.lr * _lr_factor(cfg, it)
         t0 = time.perf_counter()
         keys, contexts = self._contexts(it)
+        if self.imitation is not None and it < cfg.imitation.iterations:  # the warm start
+            m = self.imitation.iteration(self, keys, contexts)
+            self.iterations_done += 1
+            return {**m, "lr": self.optimizer.param_groups[0]["lr"], "entropy_coef": self.entropy_coef()}
         n = cfg.samples_per_context
         batch = ContextBatch.from_contexts(self.scenario, contexts).repeat(n).to(self.device)
         policy.eval()
@@ -199,7 +205,8 @@ class PPOTrainer:
         return {"model": self.policy.state_dict(), "optimizer": self.optimizer.state_dict(),
                 "torch_rng": self.generator.get_state(), "iteration": self.iterations_done,
                 "numpy_rng": json.dumps({"shuffle": self.shuffle.bit_generator.state,
-                                         "samples": self.sample_seeds.bit_generator.state})}
+                                         "samples": self.sample_seeds.bit_generator.state}),
+                **({"imitation": self.imitation.state_dict()} if self.imitation is not None else {})}
 
     def load_state_dict(self, state: dict) -> None:
         self.policy.load_state_dict(state["model"])
@@ -209,3 +216,5 @@ class PPOTrainer:
         rngs = json.loads(state["numpy_rng"])
         self.shuffle.bit_generator.state = rngs["shuffle"]
         self.sample_seeds.bit_generator.state = rngs["samples"]
+        if self.imitation is not None and "imitation" in state:
+            self.imitation.load_state_dict(state["imitation"])

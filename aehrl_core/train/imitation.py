@@ -1,0 +1,105 @@
+"""Imitation warm start: the first iterations learn a search baseline's plans by teacher forcing.
+
+PPO from a random policy spends most of a short budget finding the structure of good plans (one
+expert, paced co-drivers); a search baseline finds it per context in a fraction of a second. With
+``imitation.iterations: K`` the trainer's first K iterations each ask the teacher (a baseline of the
+scenario's plugins, ``local_search`` at ``budget`` simulations by default) for plans of that
+iteration's training contexts, keep them in a buffer, and take ``steps`` gradient steps of the
+negative log-likelihood of minibatches drawn from the whole buffer (teacher forcing: the same
+vectorised pass PPO's update uses). PPO continues from there on fresh contexts. Off by default
+(K = 0): the paper trains with PPO alone.
+
+The teacher runs in the trainer's simulator workers. Its seeds and the minibatch draws come from the
+trainer's streams, and the buffer is part of the trainer's state: a resumed run goes on identically.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import torch
+
+from aehrl_core.models.batch import ContextBatch
+from aehrl_core.train import rollout
+from aehrl_core.train.config import ImitationConfig
+from aehrl_core.train.rollout import ContextKey, Job
+
+
+def teach(scenario, jobs: Sequence[tuple[ContextKey, str, int | None, int]]) -> list[dict[str, np.ndarray]]:
+    """The teacher's plan of each ``(context key, baseline, budget, seed)`` as the simulator's index arrays."""
+    out = []
+    for key, name, budget, seed in jobs:
+        context = scenario.context(*key)
+        plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget)
+        out.append(scenario.check(plan, context).choice)
+    return out
+
+
+def _teach_in_worker(jobs):
+    return teach(rollout.worker_scenario(), jobs)
+
+
+class Imitation:
+    """The warm start's buffer and steps; :meth:`iteration` is one trainer iteration of it."""
+
+    def __init__(self, config: ImitationConfig, seed: int) -> None:
+        self.config = config
+        self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x1417]))
+        self.indices: list[int] = []  #: training-stream indices of the buffered contexts
+        self.choices: dict[str, list[np.ndarray]] = {}
+
+    def iteration(self, trainer, keys: list[ContextKey], contexts: list) -> dict[str, float]:
+        cfg, policy = self.config, trainer.policy
+        t0 = time.perf_counter()
+        seeds = self.rng.integers(0, 2**31, len(keys)).tolist()
+        jobs = [(k, cfg.teacher, cfg.budget, s) for k, s in zip(keys, seeds)]
+        taught = trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+        teacher_rows = np.array([job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])])
+        self.indices += [k[2] for k in keys]
+        for choice in taught:
+            for f, a in choice.items():
+                self.choices.setdefault(f, []).append(np.asarray(a, dtype=np.int64))
+        t1 = time.perf_counter()
+        # the policy's own sampled plans on the same contexts: how far it still is from the teacher
+        batch = ContextBatch.from_contexts(trainer.scenario, contexts).to(trainer.device)
+        policy.eval()
+        with torch.no_grad():
+            roll = policy(batch, generator=trainer.generator)
+        own = np.array([job[0] for job in trainer.scorer.score(
+            [Job(k, [c]) for k, c in zip(keys, policy.choices(roll.actions))])])
+        t2 = time.perf_counter()
+        policy.train()
+        nll = 0.0
+        for _ in range(cfg.steps):
+            rows = self.rng.choice(len(self.indices), size=min(cfg.minibatch, len(self.indices)), replace=False)
+            step_keys = [("train", trainer.seed, self.indices[r]) for r in rows]
+            step_batch = ContextBatch.from_contexts(trainer.scenario, [trainer.scenario.context(*k) for k in step_keys])
+            actions = {f: torch.as_tensor(np.stack([v[r] for r in rows]), device=trainer.device)
+                       for f, v in self.choices.items()}
+            out = policy(step_batch.to(trainer.device), actions)
+            j = step_batch.tasks.shape[1]
+            loss = -sum(lp.sum((1, 2)) for lp in out.logp).mean() / j
+            trainer.optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(policy.parameters(), trainer.config.max_grad_norm)
+            trainer.optimizer.step()
+            nll += float(loss.detach()) / cfg.steps
+        t3 = time.perf_counter()
+        return {"train/score_mean": float(own[:, 0].mean()), "train/makespan_mean": float(own[:, 1].mean()),
+                "imitation/teacher_score_mean": float(teacher_rows[:, 0].mean()),
+                "imitation/nll_per_poi": nll, "imitation/buffer": float(len(self.indices)),
+                "time/teacher_s": t1 - t0, "time/rollout_s": t2 - t1, "time/update_s": t3 - t2}
+
+    # -- state ------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        return {"indices": torch.tensor(self.indices, dtype=torch.int64),
+                "choices": {f: torch.from_numpy(np.stack(v)) for f, v in self.choices.items()},
+                "rng": json.dumps(self.rng.bit_generator.state)}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.indices = [int(i) for i in state["indices"]]
+        self.choices = {f: list(t.numpy()) for f, t in state["choices"].items()}
+        self.rng.bit_generator.state = json.loads(state["rng"])

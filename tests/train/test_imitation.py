@@ -1,0 +1,81 @@
+"""The imitation warm start: the teacher's plans as index arrays, learning them, and resuming it exactly."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+import torch
+
+import aehrl_core as ae
+from aehrl_core.config.hierarchy import load_hierarchy
+from aehrl_core.models.batch import ContextBatch
+from aehrl_core.models.hierarchy import build_policy
+from aehrl_core.plugins import default_plugins
+from aehrl_core.train.config import PPOConfig
+from aehrl_core.train.imitation import teach
+from aehrl_core.train.rollout import Scorer
+from aehrl_core.train.trainer import PPOTrainer
+from helpers import ROOT
+
+TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
+        "workers": 0, "threads": 1}
+
+
+def _trainer(imitation: dict, seed: int = 3) -> PPOTrainer:
+    plugins = default_plugins()
+    scenario = ae.load_scenario("setting_a")
+    hierarchy = load_hierarchy(ROOT / "hierarchies" / "aehrl4.yaml", plugins=plugins)
+    config = PPOConfig(**TINY, iterations=6, imitation=imitation)
+    policy = build_policy(hierarchy, scenario, plugins, seed=seed)
+    return PPOTrainer(policy, scenario, config, seed=seed, scorer=Scorer(scenario, 0))
+
+
+def _untimed(m: dict) -> dict:
+    return {k: v for k, v in m.items() if not k.startswith(("time/", "throughput/"))}
+
+
+def test_the_teachers_index_arrays_simulate_to_the_score_of_its_plan():
+    scenario = ae.load_scenario("setting_a")
+    keys = [("train", 0, n) for n in range(3)]
+    for key, choice in zip(keys, teach(scenario, [(k, "local_search", 40, 7) for k in keys])):
+        context = scenario.context(*key)
+        plan = scenario.plugins.baselines.get("local_search")(scenario, context, seed=7, budget=40)
+        want = scenario.simulate(context, plan).expected
+        assert scenario.expected(scenario.compile(context), choice)[0] == pytest.approx(want, abs=1e-9)
+
+
+def test_the_warm_start_learns_the_teachers_decisions(one_torch_thread):
+    trainer = _trainer({"iterations": 6, "teacher": "greedy", "steps": 6, "minibatch": 8})
+    nll = [trainer.iteration()["imitation/nll_per_poi"] for _ in range(6)]
+    # uniform over the candidates is ~6.4 nats per POI over the four fields; the teacher is learned
+    assert nll[-1] < 0.6 * nll[0], nll
+    # and the greedy decode agrees with the teacher on a buffered context more often than at the start
+    fresh = _trainer({"iterations": 6, "teacher": "greedy"})
+    imitation = trainer.imitation
+    key = ("train", trainer.seed, imitation.indices[0])
+    context = trainer.scenario.context(*key)
+    want = {f: v[0] for f, v in imitation.choices.items()}
+
+    def agreement(t: PPOTrainer) -> float:
+        plan = t.policy.choices(t.policy(ContextBatch.from_contexts(t.scenario, [context]), greedy=True).actions)[0]
+        return float(np.mean([np.mean(plan[f] == want[f]) for f in want]))
+
+    with torch.no_grad():
+        assert agreement(trainer) > agreement(fresh) + 0.2
+
+
+def test_a_resumed_warm_start_goes_on_as_an_uninterrupted_one(one_torch_thread):
+    imitation = {"iterations": 3, "teacher": "local_search", "budget": 20, "steps": 2, "minibatch": 4}
+    whole = _trainer(imitation)
+    want = [_untimed(whole.iteration()) for _ in range(5)]  # 3 warm-start iterations, then PPO
+    first = _trainer(imitation)
+    got = [_untimed(first.iteration()) for _ in range(2)]
+    buffer = io.BytesIO()
+    torch.save(first.state_dict(), buffer)
+    buffer.seek(0)
+    second = _trainer(imitation, seed=3)
+    second.load_state_dict(torch.load(buffer, weights_only=True))
+    got += [_untimed(second.iteration()) for _ in range(3)]
+    assert got == want
