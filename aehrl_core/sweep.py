@@ -303,12 +303,10 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
 
 def finished_cells(tracker, sweep_name: str, *, episodes: int, seed: int) -> dict[str, tuple[str | None, list[str]]]:
     """``cell id -> (training run id, evaluation run ids)`` of the cells whose evaluation run is FINISHED."""
-    from aehrl_core.tracking import _retry
-
     runs, token = [], None
     while True:
-        page = _retry(lambda: tracker.client.search_runs([tracker.experiment_id], f"tags.`{TAG_SWEEP}` = "
-                                                         f"'{sweep_name}'", max_results=1000, page_token=token))
+        page = tracker.client.search_runs([tracker.experiment_id], f"tags.`{TAG_SWEEP}` = '{sweep_name}'",
+                                          max_results=1000, page_token=token)
         runs.extend(page)
         token = page.token
         if not token:

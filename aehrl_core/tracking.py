@@ -1,8 +1,10 @@
 """The one place that talks to MLflow.
 
 Default store: ``sqlite:///mlflow.db`` in the working directory (MLflow's file store is refused).
-Any database or ``http(s)://`` server URI works. Writes retry on SQLite's "database is locked",
-so several processes can share one SQLite store. Experiments are tagged for MLflow's model-training
+Any database or ``http(s)://`` server URI works. Several processes can share one SQLite store:
+MLflow opens every session with ``PRAGMA busy_timeout = 20000``, so a writer waits up to 20 s for
+another's lock (mlflow/store/db/utils.py), and ``MlflowClient.log_batch`` splits batches over
+MLflow's limits (100 params or tags, 1000 metrics per request) itself. Experiments are tagged for MLflow's model-training
 view and every run with its source (entry point, git commit): the tag names are below.
 """
 
@@ -14,16 +16,15 @@ import os
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 from aehrl_core.errors import AehrlError
 
 DEFAULT_URI = "sqlite:///mlflow.db"
 EXPERIMENT = "aehrl"
 _SCHEMES = ("sqlite:", "postgresql", "mysql", "mssql", "http:", "https:", "databricks")
-T = TypeVar("T")
 
 # Tag names and values, in one place. MLflow's UI opens an experiment on its GenAI (traces) page
 # unless the experiment says it is for model training; the source tags fill the runs table's Source
@@ -97,20 +98,6 @@ def check_reachable(uri: str, timeout: float = 5.0) -> None:
         why = f"no answer within {timeout:g} s" if isinstance(exc, TimeoutError) else \
             (exc.strerror or type(exc).__name__).lower()
         raise AehrlError(f"tracking server {uri} cannot be reached ({why}): start it, or use --no-tracking") from None
-
-
-def _retry(call: Callable[[], T], attempts: int = 12) -> T:
-    """Retry ``call`` while SQLite reports a locked database (concurrent writers)."""
-    delay = 0.05
-    for n in range(attempts):
-        try:
-            return call()
-        except Exception as exc:  # noqa: BLE001 -- MLflow wraps the sqlite error in several types
-            if "locked" not in str(exc).lower() and "busy" not in str(exc).lower() or n == attempts - 1:
-                raise
-            time.sleep(delay)
-            delay = min(delay * 2, 2.0)
-    raise AssertionError("unreachable")
 
 
 def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, str]:
@@ -190,18 +177,17 @@ class Tracker:
         self.uri = resolve_uri(uri)
         check_reachable(self.uri)
         self.client = MlflowClient(tracking_uri=self.uri)
-        exp = _retry(lambda: self.client.get_experiment_by_name(experiment))
+        exp = self.client.get_experiment_by_name(experiment)
         if exp is None:
             try:
-                self.experiment_id = _retry(lambda: self.client.create_experiment(
-                    experiment, tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND}))
+                self.experiment_id = self.client.create_experiment(experiment,
+                                                                   tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND})
             except Exception:  # noqa: BLE001 -- created concurrently by another process
-                self.experiment_id = _retry(lambda: self.client.get_experiment_by_name(experiment)).experiment_id
+                self.experiment_id = self.client.get_experiment_by_name(experiment).experiment_id
         else:
             self.experiment_id = exp.experiment_id
             if TAG_EXPERIMENT_KIND not in exp.tags:  # a store from before the tag: the UI opens on traces
-                _retry(lambda: self.client.set_experiment_tag(self.experiment_id, TAG_EXPERIMENT_KIND,
-                                                              EXPERIMENT_KIND))
+                self.client.set_experiment_tag(self.experiment_id, TAG_EXPERIMENT_KIND, EXPERIMENT_KIND)
         self.run_id: str | None = None
         self._source: dict[str, str] | None = None  # asked of git once per tracker, at its first run
 
@@ -210,50 +196,47 @@ class Tracker:
         if self._source is None:
             self._source = source_tags()
         tags = {**self._source, **tags}
-        run = _retry(lambda: self.client.create_run(self.experiment_id, run_name=run_name, tags=tags))
+        run = self.client.create_run(self.experiment_id, run_name=run_name, tags=tags)
         self.run_id = run.info.run_id
         return self.run_id
 
     def resume(self, run_id: str) -> None:
         self.run_id = run_id
-        _retry(lambda: self.client.update_run(run_id, status="RUNNING"))
+        self.client.update_run(run_id, status="RUNNING")
 
     def log_params(self, params: Mapping[str, Any]) -> None:
         from mlflow.entities import Param
 
         items = [Param(k, str(v)[:6000]) for k, v in params.items()]
-        existing = _retry(lambda: self.client.get_run(self.run_id)).data.params
-        items = [p for p in items if p.key not in existing]
-        for n in range(0, len(items), 100):
-            _retry(lambda: self.client.log_batch(self.run_id, params=items[n:n + 100]))
+        existing = self.client.get_run(self.run_id).data.params
+        self.client.log_batch(self.run_id, params=[p for p in items if p.key not in existing])
 
     def set_tags(self, tags: Mapping[str, str]) -> None:
         from mlflow.entities import RunTag
 
-        _retry(lambda: self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()]))
+        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
 
     def log_metrics(self, rows: Iterable[tuple[int, Mapping[str, float]]]) -> None:
-        """Log ``(step, {name: value})`` rows in batches (non-finite values are skipped)."""
+        """Log ``(step, {name: value})`` rows (non-finite values are skipped)."""
         from mlflow.entities import Metric
 
         now = int(time.time() * 1000)
         metrics = [Metric(k, float(v), now, step) for step, values in rows for k, v in values.items()
                    if v is not None and math.isfinite(float(v))]
-        for n in range(0, len(metrics), 900):
-            _retry(lambda: self.client.log_batch(self.run_id, metrics=metrics[n:n + 900]))
+        self.client.log_batch(self.run_id, metrics=metrics)
 
     def logged_steps(self, key: str) -> set[int]:
         """The steps at which this run has ``key`` logged already."""
         if self.run_id is None:
             return set()
-        return {m.step for m in _retry(lambda: self.client.get_metric_history(self.run_id, key))}
+        return {m.step for m in self.client.get_metric_history(self.run_id, key)}
 
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
-        _retry(lambda: self.client.log_artifact(self.run_id, str(path), artifact_path))
+        self.client.log_artifact(self.run_id, str(path), artifact_path)
 
     def end(self, status: str = "FINISHED") -> None:
         if self.run_id is not None:
-            _retry(lambda: self.client.set_terminated(self.run_id, status=status))
+            self.client.set_terminated(self.run_id, status=status)
 
 
 def free_port(host: str = "127.0.0.1") -> int:
