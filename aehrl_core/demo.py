@@ -7,48 +7,68 @@
 
 Everything lands in ``demo/`` and in the MLflow store ``sqlite:///mlflow.db`` (see ``aehrl ui``).
 Interrupt it at any time: running it again resumes training from the last checkpoints and
-evaluation from the last finished context.
+evaluation from the last finished context; finished models are not trained again, nor a finished
+evaluation (of the same models, contenders and contexts) run again.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import shutil
 import sys
 import time
 from pathlib import Path
 
+from aehrl_core.errors import AehrlError, ArgumentError
+
 #: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
 #: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 120 iterations, ~15 min)
 MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
-BASELINES = ("random", "greedy", "local_search@8000")
+BASELINES = ("random", "greedy", "local_search")
+SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
 EPISODES = 100
 
 
-def _train(name: str, iterations: int, out: Path, seed: int, quiet: bool) -> Path:
+def _train(name: str, iterations: int, out: Path, seed: int, quiet: bool, overrides: dict) -> Path:
     import aehrl_core as ae
     from aehrl_core.train import checkpoint as ck
 
     run_dir = out / "runs" / name
     if (run_dir / ck.STATE).is_file():
-        import json
-
-        import torch
-
         state = ck.load_tensors(run_dir / ck.STATE)
         done = int(state["trainer"]["iteration"])
         if done >= iterations and json.loads(state["run"]).get("best"):
             print(f"  {name}: already trained ({done} iterations) in {run_dir}")
             return run_dir
-        del torch
         print(f"  {name}: resuming at iteration {done}")
-        ae.train_model(resume=run_dir, iterations=iterations, progress=not quiet)
+        ae.train_model(resume=run_dir, iterations=iterations, progress=not quiet)  # with its own settings
     else:
-        import shutil
-
         shutil.rmtree(run_dir, ignore_errors=True)  # a run killed before its first checkpoint has nothing to keep
-        ae.train_model(name, "setting_a", iterations=iterations, seed=seed, out=run_dir, progress=not quiet)
+        ae.train_model(name, "setting_a", iterations=iterations, seed=seed, out=run_dir, progress=not quiet,
+                       overrides=overrides)
     return run_dir
+
+
+def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], args: argparse.Namespace
+                      ) -> dict | None:
+    """The report at ``path`` when it holds exactly these contenders on these contexts and every model's
+    weights are older than it (a model trained further since has to be evaluated again); else None."""
+    from aehrl_core.train import checkpoint as ck
+
+    if not path.is_file():
+        return None
+    report = json.loads(path.read_text(encoding="utf-8"))
+    wanted = [(c, None) for c in checkpoints] + [(b.partition("@")[0], int(b.partition("@")[2] or 0) or None)
+                                                 for b in baselines]
+    if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
+            [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
+        return None
+    written = path.stat().st_mtime_ns
+    if any((Path(c) / ck.WEIGHTS).stat().st_mtime_ns > written for c in checkpoints):
+        return None
+    return {**report, "path": str(path)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,10 +77,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=EPISODES)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every training budget (e.g. 0.1 to try it)")
+    parser.add_argument("--iterations", type=int, metavar="N",
+                        help="PPO iterations of every model (default: 40 each, times --scale)")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
+                        help="override a trainer setting of every model, as aehrl train --set does "
+                             "(e.g. --set batch_contexts=16); a resumed run keeps its own")
+    parser.add_argument("--search-budget", type=int, default=SEARCH_BUDGET, metavar="CALLS",
+                        help=f"local search's simulator calls per plan (default: {SEARCH_BUDGET})")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
-    from aehrl_core.errors import AehrlError
-
     try:
         return _run(args)
     except AehrlError as exc:
@@ -74,7 +99,12 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args: argparse.Namespace) -> int:
     from aehrl_core.evaluate.compare import compare
     from aehrl_core.evaluate.runner import evaluate, machine
+    from aehrl_core.train.run import parse_overrides
 
+    for flag, value in (("--iterations", args.iterations), ("--search-budget", args.search_budget)):
+        if value is not None and value < 1:
+            raise ArgumentError(f"{flag} must be at least 1, got {value}")
+    overrides = parse_overrides(args.set)
     out = Path(args.out)
     start = time.time()
     info = machine()
@@ -83,11 +113,19 @@ def _run(args: argparse.Namespace) -> int:
     checkpoints = []
     for name, iterations in MODELS:
         t0 = time.time()
-        checkpoints.append(str(_train(name, max(1, round(iterations * args.scale)), out, args.seed, args.quiet)))
+        budget = args.iterations or max(1, round(iterations * args.scale))
+        checkpoints.append(str(_train(name, budget, out, args.seed, args.quiet, overrides)))
         print(f"  {name}: {time.time() - t0:.0f} s")
-    print(f"2/3 evaluating on {args.episodes} unseen contexts of setting_a")
-    report = evaluate([*checkpoints, *BASELINES], "setting_a", episodes=args.episodes, seed=args.seed,
-                      out=out / "evaluation-setting_a.json", progress=not args.quiet)
+    baselines = [f"{b}@{args.search_budget}" if b == "local_search" else b for b in BASELINES]
+    path = out / "evaluation-setting_a.json"
+    report = _evaluated_before(path, checkpoints, baselines, args)
+    if report is not None:
+        print(f"2/3 already evaluated on {args.episodes} unseen contexts of setting_a: {path} (delete it to "
+              "evaluate again)")
+    else:
+        print(f"2/3 evaluating on {args.episodes} unseen contexts of setting_a")
+        report = evaluate([*checkpoints, *baselines], "setting_a", episodes=args.episodes, seed=args.seed, out=path,
+                          progress=not args.quiet)
     print("3/3 comparison")
     done = compare([report["path"]], out / "comparison")["setting_a"]
     print()

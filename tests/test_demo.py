@@ -1,33 +1,117 @@
-"""``make demo`` end to end on toy budgets (``--scale 0.01``, 2 evaluation contexts), and its resume."""
+"""``make demo`` end to end on toy settings, read back from its MLflow store; Ctrl-C once, then its resume.
+
+In process (``demo.main``, what ``python -m aehrl_core.demo`` runs), in a folder of its own with the
+demo's default store ``sqlite:///mlflow.db`` there (a copy of the pre-migrated one).
+"""
 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
+
+import pytest
+
+from aehrl_core import demo
+from aehrl_core.evaluate import runner
+
+TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
+        "validate_every": 1, "workers": 0, "threads": 1}
+ITERATIONS, EPISODES, BUDGET = 2, 2, 300
+SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search-budget", str(BUDGET), "--quiet",
+         *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
+MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL"}
+CONTENDERS = [*MODELS.values(), "RA", "greedy", f"local_search@{BUDGET}"]
 
 
-def _demo(cwd) -> subprocess.CompletedProcess:
-    env = {**os.environ, "MPLBACKEND": "Agg"}
-    env.pop("MLFLOW_TRACKING_URI", None)  # the embedded default: sqlite:///mlflow.db in cwd
-    return subprocess.run([sys.executable, "-m", "aehrl_core.demo", "--scale", "0.01", "--episodes", "2", "--quiet"],
-                          cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+def _runs(uri: str, kind: str) -> list:
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    experiment = client.get_experiment_by_name("aehrl")
+    return client.search_runs([experiment.experiment_id], f"tags.`aehrl.kind` = '{kind}'", max_results=100)
 
 
-def test_demo_runs_to_the_end_and_a_rerun_resumes_instead_of_retraining(tmp_path):
-    first = _demo(tmp_path)
-    assert first.returncode == 0, first.stderr[-2000:]
-    for row in ("| AeHRL4 |", "| AtHRL4 |", "| HRL4 |", "| AtRL |", "| RA |", "| greedy |", "| local_search@8000 |"):
-        assert row in first.stdout, row
-    assert "demo finished in" in first.stdout
+def _part_rows(folder) -> set[tuple]:
+    """Every finished context in the evaluation's ``.parts`` files: (index, expected score, seconds to plan)."""
+    rows = [json.loads(line) for path in folder.glob("*.jsonl") for line in path.read_text().splitlines()]
+    return {(r["index"], r["expected"], r["seconds"]) for r in rows}
+
+
+def _report_rows(report: dict) -> set[tuple]:
+    return {(n, c["per_context"]["expected"][n], c["per_context"]["seconds"][n])
+            for c in report["contenders"] for n in range(report["episodes"])}
+
+
+@pytest.mark.slow  # ~60 s on the 2-core machine
+def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothing(tmp_path, monkeypatch, capsys,
+                                                                                   mlflow_store, one_torch_thread):
+    from mlflow.tracking import MlflowClient
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)  # the demo's default: sqlite:///mlflow.db here
+    uri = mlflow_store(tmp_path)
     out = tmp_path / "demo"
+    plan_baseline = runner._run_baseline
+
+    def ctrl_c_in_local_search(scenario, name, index, seed, budget):
+        if name == "local_search" and index == 1:  # the last contender, its first context done
+            raise KeyboardInterrupt
+        return plan_baseline(scenario, name, index, seed, budget)
+
+    monkeypatch.setattr(runner, "_run_baseline", ctrl_c_in_local_search)
+    assert demo.main(SMALL) == 130
+    assert "interrupted; run it again to resume" in capsys.readouterr().err
+    finished = _part_rows(out / "evaluation-setting_a.json.parts")
+    assert len(finished) == 6 * EPISODES + 1
+    assert not (out / "evaluation-setting_a.json").exists() and _runs(uri, "evaluation") == []
+    monkeypatch.setattr(runner, "_run_baseline", plan_baseline)
+
+    assert demo.main(SMALL) == 0
+    printed = capsys.readouterr().out
+    assert printed.count("already trained") == 4 and "2/3 evaluating" in printed
+    report = json.loads((out / "evaluation-setting_a.json").read_text())
+    assert [c["label"] for c in report["contenders"]] == CONTENDERS and report["episodes"] == EPISODES
+    assert finished < _report_rows(report)  # finished contexts kept as they were: not planned (nor timed) again
+    for label in CONTENDERS:
+        assert f"| {label} |" in printed
     for picture in ("aehrl4-timeline.png", "aehrl4-map.png", "aehrl4-attention.png"):
         assert (out / "pictures" / picture).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    report = json.loads((out / "evaluation-setting_a.json").read_text())
-    assert report["episodes"] == 2 and len(report["contenders"]) == 7
-    assert (tmp_path / "mlflow.db").is_file()
 
-    second = _demo(tmp_path)
-    assert second.returncode == 0, second.stderr[-2000:]
-    assert second.stdout.count("already trained") == 4
+    # the store: one finished training run per model, every iteration's metrics; one evaluation run per contender
+    client = MlflowClient(uri)
+    trains = {r.data.tags["aehrl.model"]: r for r in _runs(uri, "train")}
+    assert sorted(trains) == sorted(MODELS.values())
+    for name, label in MODELS.items():
+        run = trains[label]
+        assert run.info.status == "FINISHED" and run.data.tags["aehrl.setting"] == "setting_a"
+        jsonl = [json.loads(line) for line in (out / "runs" / name / "metrics.jsonl").read_text().splitlines()]
+        history = {m.step: m.value for m in client.get_metric_history(run.info.run_id, "train/score_mean")}
+        assert history == {row["iteration"]: row["train/score_mean"] for row in jsonl}
+        assert sorted(history) == list(range(ITERATIONS))
+    evaluations = {r.data.tags["aehrl.model"]: r for r in _runs(uri, "evaluation")}
+    assert sorted(evaluations) == sorted(CONTENDERS)
+    for contender in report["contenders"]:
+        run = evaluations[contender["label"]]
+        assert run.info.status == "FINISHED" and run.data.tags["aehrl.episodes"] == str(EPISODES)
+        assert run.data.metrics["eval/aps"] == pytest.approx(contender["summary"]["aps"], abs=1e-9)
+        if contender["kind"] == "learned":
+            assert run.data.tags["aehrl.train_run_id"] == trains[contender["label"]].info.run_id
+
+    before = (out / "evaluation-setting_a.json").read_bytes()
+    assert demo.main(SMALL) == 0  # finished: nothing trained, evaluated or logged again
+    printed = capsys.readouterr().out
+    assert printed.count("already trained") == 4 and "2/3 already evaluated" in printed
+    assert (out / "evaluation-setting_a.json").read_bytes() == before
+    assert len(_runs(uri, "train")) == 4 and len(_runs(uri, "evaluation")) == len(CONTENDERS)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--iterations", "0"], "demo: --iterations must be at least 1, got 0"),
+    (["--search-budget", "-5"], "demo: --search-budget must be at least 1, got -5"),
+    (["--set", "lr"], "demo: --set: expected KEY=VALUE, got 'lr'"),
+])
+def test_bad_demo_options_stop_it_in_one_line(tmp_path, monkeypatch, capsys, args, message):
+    monkeypatch.chdir(tmp_path)
+    assert demo.main(args) == 2
+    captured = capsys.readouterr()
+    assert captured.err.strip() == message and "Traceback" not in captured.out + captured.err
+    assert not (tmp_path / "demo").exists()
