@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from aehrl_core.domain.scenario import Scenario
+from aehrl_core.domain.streams import plan_seed
 
 
 def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, tracking_uri: str | None,
@@ -51,7 +52,6 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, track
 def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario, tmp: Path) -> list[Path]:
     """The first evaluation context's timeline and map under this contender's plan, and its attention."""
     from aehrl_core.evaluate import plots
-    from aehrl_core.evaluate.runner import plan_seed
 
     context = scenario.context("evaluation", report["seed"], 0)
     if entry["kind"] == "learned":

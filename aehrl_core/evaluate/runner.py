@@ -28,6 +28,7 @@ import numpy as np
 
 from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
+from aehrl_core.domain.streams import plan_seed, sample_seed
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.stats import mean_std
@@ -106,16 +107,6 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
         if seen[c.label] > 1:
             c.label = f"{c.label} ({Path(c.source).name})"
     return out
-
-
-def sample_seed(seed: int, index: int) -> int:
-    """The draw seed of context ``index``'s sampled score: shared by every contender (paired noise)."""
-    return int(np.random.SeedSequence(seed, spawn_key=(3, index)).generate_state(1)[0])
-
-
-def plan_seed(seed: int, index: int) -> int:
-    """The seed a seeded baseline (RA, local search) gets on context ``index``: fixed per evaluation."""
-    return int(np.random.SeedSequence(seed, spawn_key=(4, index)).generate_state(1)[0])
 
 
 _W: dict[str, Any] = {}

@@ -9,8 +9,7 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.baselines.random import random_choice
-from aehrl_surveillance.physics import physics_legs
-from aehrl_surveillance.scenario import PhysicsConfig
+from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import kinematic_legs
 
 CONFIG = PhysicsConfig()

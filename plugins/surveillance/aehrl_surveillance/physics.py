@@ -58,11 +58,15 @@ import functools
 import math
 from collections.abc import Generator, Iterator, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import pymunk
+from pydantic import Field
 
-from aehrl_surveillance.scenario import PhysicsConfig
+from aehrl_core.domain.base import StrictModel
 from aehrl_surveillance.simulator import CompiledContext
+
+if TYPE_CHECKING:
+    import pymunk
 
 #: gravity of the vertical world, m/s^2
 GRAVITY = 9.81
@@ -78,6 +82,16 @@ INTEGRAL = 0.1
 INTEGRAL_ZONE = 4.0
 #: a leg that needs more steps than this many times (its kinematic time + 60 s) is an error
 STEP_BUDGET = 20.0
+
+
+class PhysicsConfig(StrictModel):
+    """Parameters of the pymunk world of the physics fidelity (SPEC section 5)."""
+
+    dt: float = Field(0.05, gt=0, le=1.0)  #: physics step, seconds
+    arrive_tolerance: float = Field(0.5, gt=0)  #: metres from the target that count as arrived
+    hover_altitude: float = Field(30.0, gt=0)  #: UAV cruise altitude, metres
+    climb_rate: float = Field(3.0, gt=0)  #: UAV vertical speed limit, m/s
+    turn_rate: float = Field(1.0, gt=0)  #: UGV yaw-rate limit, rad/s
 
 
 @dataclass(frozen=True)
@@ -116,6 +130,8 @@ def physics_legs(compiled: CompiledContext, routes: Sequence[Sequence[int]], nav
     Per robot: the time to each POI of its route, then back to the base; ``[0.0]`` for a robot
     with no tasks. A UAV's first leg includes its take-off, its return leg its landing.
     """
+    import pymunk  # defers pymunk: a scenario loads this module for PhysicsConfig, only this fidelity steps a world
+
     xy = [(t.x, t.y) for t in compiled.context.tasks] + [tuple(compiled.context.base)]
     base, tiers = compiled.base, compiled.operator_tier
     space = pymunk.Space()
@@ -256,6 +272,8 @@ def _vertical(start: float, target: float, config: PhysicsConfig) -> int:
 
 @functools.lru_cache(maxsize=64)
 def _vertical_steps(start: float, target: float, dt: float, tol: float, rate: float) -> int:
+    import pymunk  # defers pymunk: see physics_legs
+
     space = pymunk.Space()
     space.gravity = (0.0, -GRAVITY)
     body = pymunk.Body(1.0, float("inf"))

@@ -23,6 +23,7 @@ from aehrl_core.domain.streams import context_rng
 from aehrl_core.errors import LocatedValueError
 from aehrl_core.plugins import Plugins
 from aehrl_surveillance.generator import generate_context
+from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
                                           expected_score, kinematic_legs, run_events)
 
@@ -33,16 +34,6 @@ FIELDS = (
     DecisionField("detect", "humans", "onboard"),
 )
 Fidelity = Literal["kinematic", "physics"]
-
-
-class PhysicsConfig(StrictModel):
-    """Parameters of the pymunk world of the physics fidelity (SPEC section 5)."""
-
-    dt: float = Field(0.05, gt=0, le=1.0)  #: physics step, seconds
-    arrive_tolerance: float = Field(0.5, gt=0)  #: metres from the target that count as arrived
-    hover_altitude: float = Field(30.0, gt=0)  #: UAV cruise altitude, metres
-    climb_rate: float = Field(3.0, gt=0)  #: UAV vertical speed limit, m/s
-    turn_rate: float = Field(1.0, gt=0)  #: UGV yaw-rate limit, rad/s
 
 
 class SurveillanceConfig(ScenarioConfig):
@@ -185,8 +176,6 @@ class SurveillanceScenario:
              fidelity: Fidelity) -> list[list[float]]:
         if fidelity == "kinematic":
             return kinematic_legs(compiled, routes, nav)
-        from aehrl_surveillance.physics import physics_legs
-
         return physics_legs(compiled, routes, nav, self.config.physics)
 
     def run(self, compiled: CompiledContext, choice: dict[str, Sequence[int]],
