@@ -23,11 +23,12 @@ from aehrl_core.markers import hookimpl  # noqa: E402
 from aehrl_core.version import __version__  # noqa: E402
 
 
-def load_policy(path, *, scenario=None):
-    """A trained policy from ``aehrl train``'s output directory: ``load_policy(d).assign(context)``."""
+def load_policy(path, *, scenario=None, tracking_uri=None):
+    """A trained policy from ``aehrl train``'s output directory or MLflow (``runs:/<id>/model``):
+    ``load_policy(d).assign(context)``."""
     from aehrl_core.assign import load_policy as _load
 
-    return _load(path, scenario=scenario)
+    return _load(path, scenario=scenario, tracking_uri=tracking_uri)
 
 
 def train_model(hierarchy=None, scenario="setting_a", **kwargs):

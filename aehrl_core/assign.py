@@ -218,13 +218,22 @@ class TrainedPolicy:
         return {o: {a: w[0] for a, w in att.items()} for o, att in (out.attention or {}).items()}
 
 
-def load_policy(path: str | Path, *, scenario: ScenarioLike = None) -> TrainedPolicy:
-    """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``; weights load with ``weights_only=True``."""
+def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri: str | None = None) -> TrainedPolicy:
+    """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``, or its MLflow model ``runs:/<id>/model``
+    (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else ``sqlite:///mlflow.db``);
+    weights load with ``weights_only=True``."""
     from aehrl_core.api import load_scenario
     from aehrl_core.config.hierarchy import load_hierarchy
     from aehrl_core.models.hierarchy import HierarchicalPolicy
     from aehrl_core.plugins import default_plugins
 
+    if str(path).startswith(("runs:/", "models:/")):
+        import tempfile
+
+        from aehrl_core.train import pyfunc  # mlflow: imported only for a model in MLflow
+
+        with tempfile.TemporaryDirectory() as tmp:
+            return load_policy(pyfunc.download(str(path), Path(tmp), tracking_uri), scenario=scenario)
     path = Path(path)
     directory = path.parent if path.suffix == ".pt" else path
     meta = ck.load_meta(directory)

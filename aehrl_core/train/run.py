@@ -221,9 +221,12 @@ def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
 
     curve = training_curve(state["history"], out / "curve.png", title=f"{meta['model']} on {meta['setting']}")
     if tracker is not None:
-        for name in (ck.WEIGHTS, ck.META, "metrics.jsonl"):
-            if (out / name).exists():
-                tracker.log_artifact(out / name, "model" if name != "metrics.jsonl" else None)
+        from aehrl_core.train import pyfunc  # mlflow, imported only when tracking
+
+        if (out / ck.WEIGHTS).exists():
+            pyfunc.log_model(tracker.client, tracker.run_id, out)  # model/: an MLflow pyfunc model
+        if (out / "metrics.jsonl").exists():
+            tracker.log_artifact(out / "metrics.jsonl")
         tracker.log_artifact(curve)
         try:
             hierarchy_file = hierarchy_path(meta["model"])

@@ -114,7 +114,9 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path):
                 "best/score_mean"} <= latest
         top = artifacts(url, trained.run_id)
         assert {"model", "curve.png", "metrics.jsonl"} <= set(top)
-        assert {"model/model.pt", "model/model.yaml"} <= set(artifacts(url, trained.run_id, "model"))
+        assert {"model/MLmodel", "model/artifacts"} <= set(artifacts(url, trained.run_id, "model"))  # pyfunc
+        assert set(artifacts(url, trained.run_id, "model/artifacts")) == {"model/artifacts/model.pt",
+                                                                         "model/artifacts/model.yaml"}
         params = {p["key"]: p["value"] for p in train["data"]["params"]}
         assert params["seed"] == "0" and "trainer.lr" in params
 

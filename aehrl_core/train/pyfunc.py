@@ -1,0 +1,88 @@
+"""The trained policy as an MLflow pyfunc model: ``mlflow.pyfunc.load_model("runs:/<id>/model")``.
+
+Logged from code (MLflow's "models from code"): this file is the model's code, copied beside
+``artifacts/model.pt`` and ``artifacts/model.yaml``; nothing is pickled. ``predict`` takes one
+context (a dict or its JSON text) or a list of them and returns one plan dict per context, greedy.
+:func:`download` fetches a logged model back as a checkpoint folder for :func:`aehrl_core.load_policy`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import mlflow
+from mlflow.pyfunc import PythonModel
+
+from aehrl_core.errors import ArgumentError
+from aehrl_core.train import checkpoint as ck
+
+ARTIFACT_PATH = "model"  #: where the model sits among a training run's artifacts
+_BAR = "MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR"
+
+
+class PolicyModel(PythonModel):
+    """A checkpoint's policy behind MLflow's ``predict``: contexts in, plans out."""
+
+    # predict takes dicts or JSON text, which no MLflow type hint covers: without this switch of MLflow's
+    # (its ChatModel's), every import warns that predict has no type hints
+    _skip_type_hint_validation = True
+
+    def load_context(self, context) -> None:
+        from aehrl_core.assign import load_policy
+
+        self.policy = load_policy(Path(context.artifacts[ck.WEIGHTS]).parent)
+
+    def predict(self, context, model_input, params=None):  # noqa: ARG002 -- MLflow's signature
+        """One context (dict or JSON text) -> ``[plan]``; a list of them -> one plan each (plans as dicts)."""
+        if isinstance(model_input, str):
+            model_input = json.loads(model_input)
+        contexts = [model_input] if isinstance(model_input, dict) else list(model_input)
+        return [self.policy.assign(json.loads(c) if isinstance(c, str) else c).model_dump(mode="json")
+                for c in contexts]  # one at a time: a batch must share its team size
+
+
+def log_model(client, run_id: str, checkpoint: Path) -> None:
+    """Save ``checkpoint``'s ``model.pt`` and ``model.yaml`` as a pyfunc model, logged as the run's ``model/``."""
+    from aehrl_core import __version__
+
+    with tempfile.TemporaryDirectory() as tmp:
+        mlflow.pyfunc.save_model(Path(tmp) / ARTIFACT_PATH, python_model=__file__,
+                                 artifacts={name: str(checkpoint / name) for name in (ck.WEIGHTS, ck.META)},
+                                 pip_requirements=[f"aehrl=={__version__}"])  # not inferred: that loads it twice
+        client.log_artifacts(run_id, str(Path(tmp) / ARTIFACT_PATH), ARTIFACT_PATH)
+
+
+def download(uri: str, dst: Path, tracking_uri: str | None = None) -> Path:
+    """The checkpoint folder of a logged model (``runs:/<id>/model``, ``models:/...``), downloaded into ``dst``.
+
+    A run from before the pyfunc model holds ``model/model.pt`` and ``model/model.yaml`` directly: found too.
+    """
+    from mlflow.exceptions import MlflowException
+
+    from aehrl_core.tracking import check_reachable, resolve_uri
+
+    tracking_uri = resolve_uri(tracking_uri)
+    check_reachable(tracking_uri)
+    bar = os.environ.get(_BAR)
+    os.environ[_BAR] = "false"  # stderr keeps to one line on an error; the bar is back after
+    try:
+        local = Path(mlflow.artifacts.download_artifacts(artifact_uri=uri, dst_path=str(dst),
+                                                         tracking_uri=tracking_uri))
+    except MlflowException as exc:
+        raise ArgumentError(f"{uri}: {str(exc).splitlines()[0]} (tracking URI {tracking_uri})") from None
+    finally:
+        if bar is None:
+            del os.environ[_BAR]
+        else:
+            os.environ[_BAR] = bar
+    folder = local / "artifacts" if (local / "artifacts" / ck.META).is_file() else local
+    if not (folder / ck.META).is_file():
+        raise ArgumentError(f"{uri}: not an aehrl model (no {ck.META} in it)")
+    return folder
+
+
+if __name__ != "aehrl_core.train.pyfunc":  # run by MLflow as the model's code, not imported
+    mlflow.models.set_model(PolicyModel())
