@@ -26,6 +26,8 @@ def _pyplot():
 def training_curve(history: list[dict[str, Any]], path: str | Path, *, title: str = "") -> Path:
     """Training score per iteration (and its running mean) with the validation score at each check."""
     plt = _pyplot()
+    from matplotlib.ticker import MaxNLocator
+
     its = [row["iteration"] + 1 for row in history]
     train = [row["train/score_mean"] for row in history]
     val = [(row["iteration"] + 1, row["val/score_mean"]) for row in history if "val/score_mean" in row]
@@ -38,15 +40,13 @@ def training_curve(history: list[dict[str, Any]], path: str | Path, *, title: st
     if val:
         ax.plot(*zip(*val), "o-", color="#e6550d", lw=2, ms=4, label="validation (greedy)")
     ax.set_xlabel("PPO iteration")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True, min_n_ticks=1))  # no iteration 1.5, even for one
     ax.set_ylabel("mean expected score")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(loc="lower right")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 @dataclass(frozen=True)
@@ -139,6 +139,7 @@ def timeline(context, result, path: str | Path, *, title: str = "") -> Picture:
 
     Robot activities come from the task records (a leg leaves at the previous ``capture_end``, or 0),
     human ones are the busy intervals; each classification bar reads ``task P/points`` (``T3 .62/25``).
+    Labels never overlap: one that would is moved to a free row of its lane, or left out if none is free.
     """
     plt = _pyplot()
     from matplotlib.patches import Patch
@@ -153,12 +154,13 @@ def timeline(context, result, path: str | Path, *, title: str = "") -> Picture:
     char_px = 0.6 * small * 110 / 72
     bars = [(lane, s, e, a, lab if a == "classify" or (e - s) * px_per_s >= len(lab) * char_px else "")
             for lane, s, e, a, lab in bars]
-    for lane, start, end, activity, label in bars:
+    texts = {}
+    for n, (lane, start, end, activity, label) in enumerate(bars):
         y = len(lanes) - 1 - row[lane]
         ax.barh(y, end - start, left=start, height=0.7, color=ACTIVITY_COLOURS.get(activity, "#969696"),
                 edgecolor="#636363" if activity != "idle" else "none", lw=0.4)
         if label:
-            ax.text((start + end) / 2, y, label, ha="center", va="center", fontsize=small, clip_on=True)
+            texts[n] = ax.text((start + end) / 2, y, label, ha="center", va="center", fontsize=small, clip_on=True)
     ax.set_yticks(range(len(lanes)), list(reversed(lanes)))
     ax.axhline(len(lanes) - len(context.robots) - 0.5, color="#636363", lw=0.8)
     ax.set_xlim(0, max(result.makespan, 1.0))
@@ -168,7 +170,41 @@ def timeline(context, result, path: str | Path, *, title: str = "") -> Picture:
     ax.legend(handles=[Patch(color=ACTIVITY_COLOURS[a], label=a) for a in used], loc="upper center",
               bbox_to_anchor=(0.5, -0.12 if len(lanes) > 4 else -0.25), ncol=len(used), fontsize=8, frameon=False)
     fig.tight_layout()
+    dropped = _stagger(fig, ax, list(texts.values()))
+    bars = [(*b[:4], "" if texts.get(n) in dropped else b[4]) for n, b in enumerate(bars)]
     return Picture(_save(fig, path), {"lanes": lanes, "bars": bars})
+
+
+def _stagger(fig, ax, texts: list) -> list:
+    """Move labels that would overlap their lane's previous ones to the first free row within the lane
+    (its middle first, then above and below); remove those no row has room for. Returns the removed.
+
+    Measured once the layout is final (after ``tight_layout``): text extents in pixels, in data units.
+    """
+    renderer = fig.canvas.get_renderer()
+    to_data = ax.transData.inverted()
+    placed: dict[tuple[float, float], float] = {}  # (lane, row offset) -> right edge of its last label
+    dropped = []
+    for text in sorted(texts, key=lambda t: t.get_position()[0] - _extent(t, renderer, to_data)[0] / 2):
+        (x, lane), (width, height) = text.get_position(), _extent(text, renderer, to_data)
+        pad = 0.15 * height
+        rows = [k * (height + pad) * sign for k in range(int((0.5 - height / 2) // (height + pad)) + 1)
+                for sign in ((1,) if k == 0 else (1, -1))]
+        row = next((r for r in rows if placed.get((lane, r), -float("inf")) + pad <= x - width / 2), None)
+        if row is None:
+            text.remove()
+            dropped.append(text)
+        else:
+            text.set_y(lane + row)
+            placed[(lane, row)] = x + width / 2
+    return dropped
+
+
+def _extent(text, renderer, to_data) -> tuple[float, float]:
+    """A text's (width, height) in data units."""
+    box = text.get_window_extent(renderer)
+    (x0, y0), (x1, y1) = to_data.transform([(box.x0, box.y0), (box.x1, box.y1)])
+    return abs(x1 - x0), abs(y1 - y0)
 
 
 # --------------------------------------------------------------------------- map
