@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 
 import numpy as np
 import pytest
@@ -41,71 +42,153 @@ def checkpoints(tmp_path_factory):
 
 
 # --------------------------------------------------------------------------- timeline
+# Read back from the figure's artists (bars, tick labels, texts, legend) and compared with the queue
+# example worked by hand: H1 skill 0.2 is a low operator, H2 skill 0.6 a high one; R1 (ugv) is driven
+# by H1 500 m at 4 m/s to T1, H2 co-captures it (high) and classifies it (hard: 95 s); R2 (uav) waits
+# for H1 until 125 s, is driven 600 m at 10 m/s to T2 (onboard), flies alone 1612 m at 15 m/s to T3,
+# H1 co-captures (low), H2 classifies it (medium: 125 s); both return at auto speed (6 and 15 m/s).
+
+_LEG_T2_T3 = math.dist((1000, 400), (200, 1800)) / 15
+_AT_T3 = 195 + _LEG_T2_T3
+_R1_BACK, _R2_BACK = 135 + 500 / 6, _AT_T3 + 10 + math.dist((200, 1800), (1000, 1000)) / 15
+_END = _AT_T3 + 10 + 125  # H2's classification of T3 ends last
+QUEUE_LANES = {  # lane: [(start, end, activity)], by hand
+    "R1": [(0, 125, "travel"), (125, 135, "capture"), (135, _R1_BACK, "return"), (_R1_BACK, _END, "idle")],
+    "R2": [(0, 125, "wait"), (125, 185, "travel"), (185, 195, "capture"), (195, _AT_T3, "travel"),
+           (_AT_T3, _AT_T3 + 10, "capture"), (_AT_T3 + 10, _R2_BACK, "return"), (_R2_BACK, _END, "idle")],
+    "H1": [(0, 125, "nav"), (125, 185, "nav"), (185, _AT_T3, "idle"), (_AT_T3, _AT_T3 + 10, "capture"),
+           (_AT_T3 + 10, _END, "idle")],
+    "H2": [(0, 125, "idle"), (125, 135, "capture"), (135, 230, "classify"), (230, _AT_T3 + 10, "idle"),
+           (_AT_T3 + 10, _END, "classify")],
+}
 
 
-def test_timeline_has_a_lane_per_robot_then_per_human(queue, tmp_path):
-    context, result = queue
-    picture = plots.timeline(context, result, tmp_path / "timeline.png")
-    assert picture.path == tmp_path / "timeline.png"
+def _drawn(monkeypatch, draw, *args, **kwargs):
+    """The figure a picture function draws (caught before it is saved and closed), and its Picture."""
+    drawn = spy_on_figure(monkeypatch)
+    picture = draw(*args, **kwargs)
     assert_png(picture.path)
-    assert picture.data["lanes"] == ["R1", "R2", "H1", "H2"]
-    assert {bar[0] for bar in picture.data["bars"]} == set(picture.data["lanes"])
+    return drawn["figure"], picture
 
 
-def test_timeline_human_bars_are_the_busy_intervals_plus_idle_gaps(queue, tmp_path):
+def _lanes_of(ax) -> dict[str, list[tuple[float, float, str]]]:
+    """Every bar of a timeline figure as (start, end, activity) per lane: the lane from the bar's y and the
+    y tick labels, the activity from its colour and the legend's."""
+    from matplotlib.colors import to_hex
+    from matplotlib.patches import Rectangle
+
+    names = {round(y): label.get_text() for y, label in zip(ax.get_yticks(), ax.get_yticklabels())}
+    legend = ax.get_legend()
+    activity = {to_hex(h.get_facecolor()): t.get_text() for h, t in zip(legend.legend_handles, legend.get_texts())}
+    lanes: dict[str, list] = {}
+    for bar in sorted((p for p in ax.patches if isinstance(p, Rectangle)), key=lambda p: (p.get_y(), p.get_x())):
+        lane = names[round(bar.get_y() + bar.get_height() / 2)]
+        lanes.setdefault(lane, []).append((bar.get_x(), bar.get_x() + bar.get_width(),
+                                           activity[to_hex(bar.get_facecolor())]))
+    return lanes
+
+
+def test_timeline_draws_each_lane_as_worked_by_hand(queue, tmp_path, monkeypatch):
     context, result = queue
-    bars = plots.timeline(context, result, tmp_path / "t.png").data["bars"]
-    for human, intervals in result.humans.items():
-        busy = [(s, e, a) for lane, s, e, a, _ in bars if lane == human and a != "idle"]
-        assert busy == [(iv.start, iv.end, iv.activity) for iv in intervals]
-        lane = sorted((s, e) for ln, s, e, _, _ in bars if ln == human)
-        assert lane[0][0] == 0.0 and lane[-1][1] == pytest.approx(result.makespan)
-        assert all(a[1] == pytest.approx(b[0]) for a, b in zip(lane, lane[1:]))  # no gap, no overlap
+    figure, picture = _drawn(monkeypatch, plots.timeline, context, result, tmp_path / "timeline.png")
+    assert picture.path == tmp_path / "timeline.png"
+    ax = figure.axes[0]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["H2", "H1", "R2", "R1"]  # robots on top, then humans
+    lanes = _lanes_of(ax)
+    assert list(lanes) == ["H2", "H1", "R2", "R1"]
+    for lane, bars in QUEUE_LANES.items():
+        assert [a for _, _, a in lanes[lane]] == [a for _, _, a in bars], lane
+        assert [v for s, e, _ in lanes[lane] for v in (s, e)] == pytest.approx(
+            [v for s, e, _ in bars for v in (s, e)], abs=1e-6), lane
+    assert ax.get_xlim() == pytest.approx((0, _END))
+    (separator,) = [line for line in ax.lines if len(set(line.get_ydata())) == 1]
+    assert separator.get_ydata()[0] == pytest.approx(1.5)  # between the robots' lanes and the humans'
 
 
-def test_timeline_classification_bars_read_p_and_points(queue, tmp_path):
+def test_timeline_classification_bars_read_p_and_points(queue, examples, tmp_path, monkeypatch):
     context, result = queue
-    bars = plots.timeline(context, result, tmp_path / "t.png").data["bars"]
-    labels = {label for lane, _, _, activity, label in bars if activity == "classify"}
-    assert labels == {"T1 .70/35", "T3 .82/25"}  # P(T1) = 0.7011, P(T3) = 0.8191
-
-
-def test_timeline_robot_lanes_follow_the_task_records(queue, tmp_path):
-    context, result = queue
-    bars = plots.timeline(context, result, tmp_path / "t.png").data["bars"]
-    r2 = [(s, e, a) for lane, s, e, a, _ in bars if lane == "R2"]
-    t2, t3 = result.tasks["T2"], result.tasks["T3"]
-    # R2 waits for H1 (busy co-driving R1) until 125 s, then is co-driven to T2
-    assert r2[0] == (0.0, 125.0, "wait")
-    assert r2[1] == (125.0, t2.arrive, "travel")
-    assert r2[2] == (t2.arrive, t2.capture_end, "capture")
-    assert r2[3] == (t2.capture_end, t3.arrive, "travel")
-    assert r2[5] == (t3.capture_end, result.robots["R2"], "return")
-    assert r2[-1][2] == "idle" and r2[-1][1] == pytest.approx(result.makespan)
+    figure, _ = _drawn(monkeypatch, plots.timeline, context, result, tmp_path / "t.png")
+    ax = figure.axes[0]
+    p = {t: examples["02-queue-for-one-operator"]["tasks"][t]["p"] for t in ("T1", "T3")}
+    assert round(p["T1"], 2) == 0.70 and round(p["T3"], 2) == 0.82
+    texts = {t.get_text(): t.get_position() for t in ax.texts}
+    h2 = 0  # the bottom lane
+    assert texts["T1 .70/35"] == pytest.approx(((135 + 230) / 2, h2))  # hard: 35 points
+    assert texts["T3 .82/25"] == pytest.approx(((_AT_T3 + 10 + _END) / 2, h2))  # medium: 25 points
+    lanes = _lanes_of(ax)
+    by_y = {round(y): label.get_text() for y, label in zip(ax.get_yticks(), ax.get_yticklabels())}
+    for text, (x, y) in texts.items():  # every label sits at the middle of a bar of its lane
+        assert any(x == pytest.approx((s + e) / 2) for s, e, _ in lanes[by_y[round(y)]]), text
 
 
 # --------------------------------------------------------------------------- map
 
 
-def test_mission_map_routes_and_classifiers(queue, tmp_path):
+def _nearest_neighbour(start, points: dict[str, tuple[float, float]]) -> list[str]:
+    """SPEC 3's default route, written again here: nearest first, ties to the task listed first."""
+    left, here, route = dict(points), start, []
+    while left:
+        nearest = min(left, key=lambda t: math.dist(here, left[t]))  # min keeps the first of equals
+        route.append(nearest)
+        here = left.pop(nearest)
+    return route
+
+
+def _map_artists(ax):
+    """(routes drawn as lines: label -> (vertices, line style); markers: position -> face colour; annotations)."""
+    from matplotlib.colors import to_hex
+
+    lines = {line.get_label(): (list(zip(line.get_xdata(), line.get_ydata())), line.get_linestyle())
+             for line in ax.lines}
+    markers = {tuple(map(float, c.get_offsets()[0])): to_hex(c.get_facecolor()[0]) for c in ax.collections}
+    notes = {a.get_text(): tuple(a.xy) for a in ax.texts}
+    return lines, markers, notes
+
+
+def test_mission_map_draws_the_routes_and_classifiers_by_hand(queue, tmp_path, monkeypatch):
     context, result = queue
-    picture = plots.mission_map(context, result, tmp_path / "map.png")
-    assert_png(picture.path)
-    assert picture.data["routes"] == {"R1": ["T1"], "R2": ["T2", "T3"]}
-    assert picture.data["classified_by"] == {"T1": "H2", "T2": "onboard", "T3": "H2"}
+    figure, _ = _drawn(monkeypatch, plots.mission_map, context, result, tmp_path / "map.png")
+    ax = figure.axes[0]
+    lines, markers, notes = _map_artists(ax)
+    base, t1, t2, t3 = (1000.0, 1000.0), (1500.0, 1000.0), (1000.0, 400.0), (200.0, 1800.0)
+    assert lines == {"R1 (ugv)": ([base, t1, base], "-"), "R2 (uav)": ([base, t2, t3, base], "--")}
+    assert set(markers) == {base, t1, t2, t3}
+    assert markers[t1] == markers[t3] != markers[t2]  # H2 classifies T1 and T3, T2 is onboard
+    assert notes == {"T1:H2": t1, "T2:onboard": t2, "T3:H2": t3}
+    from matplotlib.colors import to_hex
+
+    legend = {t.get_text(): h for h, t in zip(ax.get_legend().legend_handles, ax.get_legend().get_texts())}
+    assert to_hex(legend["classified by H2"].get_markerfacecolor()) == markers[t1]
+    assert to_hex(legend["onboard detector"].get_markerfacecolor()) == markers[t2]
+    assert "classified by H1" not in legend  # H1 classifies nothing
+    assert (ax.get_xlim(), ax.get_ylim()) == ((0, 2000), (0, 2000))
 
 
-def test_mission_map_of_a_setting_a_plan_visits_every_task_once(tmp_path):
+def test_mission_map_of_a_setting_a_plan_draws_every_route_in_nearest_neighbour_order(tmp_path, monkeypatch):
+    import json
+
     stem = EXAMPLES / "03-setting-a-random-plan"
     context = ae.load_context(f"{stem}.context.json")
-    result = ae.simulate(context, f"{stem}.plan.json")
-    data = plots.mission_map(context, result, tmp_path / "map.png").data
-    assert set(data["routes"]) == {r.id for r in context.robots}
-    visited = [t for route in data["routes"].values() for t in route]
-    assert sorted(visited) == sorted(t.id for t in context.tasks)
-    for robot, route in data["routes"].items():
-        assert [result.tasks[t].arrive for t in route] == sorted(result.tasks[t].arrive for t in route)
-        assert all(result.tasks[t].robot == robot for t in route)
+    plan = json.loads((stem.parent / f"{stem.name}.plan.json").read_text())
+    assert "routes" not in plan  # every robot takes its default route
+    figure, _ = _drawn(monkeypatch, plots.mission_map, context, ae.simulate(context, f"{stem}.plan.json"),
+                       tmp_path / "map.png")
+    lines, markers, notes = _map_artists(figure.axes[0])
+    where = {t["id"]: (t["x"], t["y"]) for t in json.loads((stem.parent / f"{stem.name}.context.json").read_text())[
+        "tasks"]}
+    base = tuple(map(float, context.base))
+    robots = {r.id: r.type for r in context.robots}
+    expected = {}
+    for robot, kind in robots.items():
+        mine = {a["task"]: where[a["task"]] for a in plan["assignments"] if a["robot"] == robot}
+        if mine:  # in context order, for the tie rule
+            mine = {t: mine[t] for t in where if t in mine}
+            route = [base] + [where[t] for t in _nearest_neighbour(base, mine)] + [base]
+            expected[f"{robot} ({kind})"] = (route, "--" if kind == "uav" else "-")
+    assert lines == expected
+    assert len(markers) == 51  # 50 POIs and the base
+    detect = {a["task"]: a["detect"] for a in plan["assignments"]}
+    assert notes == {f"{t}:{detect[t]}": xy for t, xy in where.items()}
 
 
 # --------------------------------------------------------------------------- attention
@@ -118,24 +201,30 @@ def attention(checkpoints, setting_a):
     return context, policy.attention(context)
 
 
-def test_attention_map_is_humans_by_fused_tokens_and_rows_sum_to_one(attention, tmp_path):
+def test_attention_map_is_humans_by_fused_tokens_and_rows_sum_to_one(attention, tmp_path, monkeypatch):
     context, att = attention
-    picture = plots.attention_map(context, att, "nav", tmp_path / "att.png")
-    assert_png(picture.path)
-    data = picture.data
-    assert data["rows"] == [f"H{n}" for n in range(1, 6)]
-    assert data["cols"] == ([f"H{n}" for n in range(1, 6)] + [f"R{n}" for n in range(1, 8)]
-                            + [f"T{n}" for n in range(1, 51)])
-    assert len(data["matrix"]) == 5 and all(len(row) == 62 for row in data["matrix"])
-    assert all(sum(row) == pytest.approx(1.0, abs=1e-5) for row in data["matrix"])
+    figure, _ = _drawn(monkeypatch, plots.attention_map, context, att, "nav", tmp_path / "att.png")
+    ax, colourbar = figure.axes
+    (image,) = ax.images
+    shown = np.asarray(image.get_array())
+    np.testing.assert_allclose(shown, att["nav"]["humans"].double().numpy().mean(axis=0), rtol=0, atol=1e-12)
+    assert shown.shape == (5, 62)
+    np.testing.assert_allclose(shown.sum(axis=1), 1.0, atol=1e-5)  # softmax rows, averaged over heads
+    assert [t.get_text() for t in ax.get_yticklabels()] == [f"H{n}" for n in range(1, 6)]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ([f"H{n}" for n in range(1, 6)] + [f"R{n}" for n in
+                                                            range(1, 8)] + [f"T{n}" for n in range(1, 51)])
+    assert sorted(line.get_xdata()[0] for line in ax.lines) == [4.5, 11.5]  # humans | robots | tasks
+    assert colourbar.get_ylim() == pytest.approx((shown.min(), shown.max()))
 
 
-def test_attention_map_head_and_attribute(attention, tmp_path):
+def test_attention_map_head_and_attribute(attention, tmp_path, monkeypatch):
     context, att = attention
-    weights = att["detect"]["tasks"]
-    data = plots.attention_map(context, att, "detect", tmp_path / "a.png", attribute="tasks", head=1).data
-    assert len(data["rows"]) == 50
-    np.testing.assert_allclose(data["matrix"], weights[1].double().numpy())
+    figure, _ = _drawn(monkeypatch, plots.attention_map, context, att, "detect", tmp_path / "a.png",
+                       attribute="tasks", head=1)
+    ax = figure.axes[0]
+    np.testing.assert_array_equal(np.asarray(ax.images[0].get_array()), att["detect"]["tasks"][1].double().numpy())
+    assert [t.get_text() for t in ax.get_yticklabels()] == [f"T{n}" for n in range(1, 51)]
+    assert "head 1" in ax.get_title()
     with pytest.raises(AehrlError, match="head 9 does not exist"):
         plots.attention_map(context, att, "detect", tmp_path / "a.png", head=9)
 
