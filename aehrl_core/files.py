@@ -7,10 +7,14 @@ temporary file gets the mode ``open()`` would have given (``0666 & ~umask``) bef
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
+
+import yaml
 
 
 def umask() -> int:
@@ -45,3 +49,11 @@ def atomic_write(path: str | Path, write: Callable[[str], None]) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def dump_data(data: Any, path: str | Path) -> None:
+    """Write JSON (``.json``) or YAML atomically (a reader never sees half a file), with the umask's mode."""
+    path = Path(path)
+    text = (json.dumps(data, indent=1) + "\n" if path.suffix.lower() == ".json"
+            else yaml.safe_dump(data, sort_keys=False))
+    atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))

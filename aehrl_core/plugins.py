@@ -9,15 +9,19 @@ from __future__ import annotations
 
 import difflib
 import functools
+import importlib
+import importlib.metadata
 import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
+import gymnasium
 import pluggy
 
 from aehrl_core import hookspecs
 from aehrl_core.errors import RegistryError
+from aehrl_core.version import __version__
 
 PROJECT = "aehrl"
 DISABLE_ENV = "AEHRL_DISABLED_PLUGINS"
@@ -112,8 +116,6 @@ class _Bound:
 
 def _load_entry_points(pm: pluggy.PluginManager) -> None:
     """pluggy's ``load_setuptools_entrypoints``, one entry point at a time so an import failure names its plugin."""
-    import importlib.metadata
-
     for dist in importlib.metadata.distributions():
         for ep in dist.entry_points:
             if ep.group != PROJECT or pm.has_plugin(ep.name) or pm.is_blocked(ep.name):
@@ -135,7 +137,6 @@ def build_plugin_manager(*, load_entry_points: bool = True, extra: tuple[object,
         pm.set_blocked(name)
     if load_entry_points:
         _load_entry_points(pm)
-    import importlib
 
     for module_name in BUILTIN_MODULES:
         if not pm.is_blocked(module_name):
@@ -175,8 +176,6 @@ class Plugins:
 
     def register_envs(self) -> list[str]:
         """Register every plugin's gymnasium environments; returns their ids."""
-        import gymnasium
-
         ids = []
         for env_id, entry_point in self.envs.items():
             if env_id not in gymnasium.registry:
@@ -195,8 +194,6 @@ class Plugins:
             if dist is not None:
                 rows.append((name, dist.project_name, dist.version))
             else:
-                from aehrl_core.version import __version__
-
                 rows.append((name, "aehrl (built-in)", __version__))
         return rows
 

@@ -6,31 +6,29 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from aehrl_core.config.hierarchy import load_hierarchy
+from aehrl_core.config.inputs import load_context, load_plan
 from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.config.scenario import load_scenario_config
+from aehrl_core.config.sweep import load_sweep
 from aehrl_core.domain.context import Context
+from aehrl_core.domain.plan import Plan
 from aehrl_core.domain.scenario import ScenarioLike
+from aehrl_core.plugins import default_plugins
 
 #: kind -> (does this document look like it?, check it) in the order they are tried
 Checker = Callable[[Document, Any, Any], None]
 
 
 def _check_scenario(doc: Document, scenario: Any, context: Any) -> None:
-    from aehrl_core.config.scenario import load_scenario_config
-    from aehrl_core.plugins import default_plugins
-
     load_scenario_config(doc, default_plugins())
 
 
 def _check_context(doc: Document, scenario: Any, context: Any) -> None:
-    from aehrl_core.api import load_context
-
     load_context(doc, scenario=scenario)
 
 
 def _check_plan(doc: Document, scenario: Any, context: Context | None) -> None:
-    from aehrl_core.api import load_plan
-    from aehrl_core.domain.plan import Plan
-
     if context is None:
         validate(Plan, doc)
     else:
@@ -38,14 +36,10 @@ def _check_plan(doc: Document, scenario: Any, context: Context | None) -> None:
 
 
 def _check_hierarchy(doc: Document, scenario: Any, context: Any) -> None:
-    from aehrl_core.config.hierarchy import load_hierarchy
-
     load_hierarchy(doc)
 
 
 def _check_sweep(doc: Document, scenario: Any, context: Any) -> None:
-    from aehrl_core.config.sweep import load_sweep
-
     load_sweep(doc)
 
 

@@ -18,15 +18,9 @@ from helpers import ROOT
 HEAVY = ("torch", "mlflow", "ray", "matplotlib", "pymunk", "scipy")
 #: per module, function-level imports without a reason still left from before issue 10 (only ever lower these)
 UNEXPLAINED: dict[str, int] = {
-    "aehrl_core": 3, "aehrl_core.assign": 5, "aehrl_core.builtin.models": 4, "aehrl_core.builtin.trainers": 1,
-    "aehrl_core.cli": 2, "aehrl_core.cli.experiment": 3, "aehrl_core.cli.learn": 1, "aehrl_core.cli.mission": 3,
-    "aehrl_core.cli.pictures": 7, "aehrl_core.cli.sweep": 1, "aehrl_core.config.hierarchy": 2,
-    "aehrl_core.config.sweep": 9, "aehrl_core.demo": 8, "aehrl_core.domain.context": 1,
-    "aehrl_core.evaluate.compare": 3, "aehrl_core.evaluate.logging": 5, "aehrl_core.evaluate.plots": 1,
-    "aehrl_core.evaluate.runner": 7, "aehrl_core.plugins": 4, "aehrl_core.sweep": 20, "aehrl_core.tracking": 7,
-    "aehrl_core.train.checkpoint": 2, "aehrl_core.train.pyfunc": 3, "aehrl_core.train.rollout": 2,
-    "aehrl_core.train.run": 7, "aehrl_core.validate": 7, "aehrl_surveillance.env": 4,
-    "aehrl_surveillance.plugin": 5, "aehrl_surveillance.scenario": 9,
+    "aehrl_core": 3, "aehrl_core.assign": 5, "aehrl_core.cli.sweep": 1, "aehrl_core.demo": 8,
+    "aehrl_core.evaluate.plots": 1, "aehrl_core.sweep": 20, "aehrl_core.tracking": 7, "aehrl_core.train.pyfunc": 3,
+    "aehrl_core.train.run": 7,
 }
 
 

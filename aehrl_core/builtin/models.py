@@ -7,9 +7,10 @@ from aehrl_core.markers import hookimpl
 
 @hookimpl
 def aehrl_register_encoders(registry) -> None:
-    from aehrl_core.models.encoders.cross_attention import CrossAttentionEncoder
-    from aehrl_core.models.encoders.hca import HCAEncoder
-    from aehrl_core.models.encoders.pooling import PoolingEncoder
+    # defers torch: every plugin manager registers the built-ins, and most never build a network
+    from aehrl_core.models.encoders.cross_attention import CrossAttentionEncoder  # (defers torch)
+    from aehrl_core.models.encoders.hca import HCAEncoder  # (defers torch)
+    from aehrl_core.models.encoders.pooling import PoolingEncoder  # (defers torch)
 
     registry.add("hca", HCAEncoder)
     registry.add("cross_attention", CrossAttentionEncoder)
@@ -18,6 +19,6 @@ def aehrl_register_encoders(registry) -> None:
 
 @hookimpl
 def aehrl_register_policies(registry) -> None:
-    from aehrl_core.models.policy import GRUPolicy
+    from aehrl_core.models.policy import GRUPolicy  # defers torch: see aehrl_register_encoders
 
     registry.add("gru", GRUPolicy)

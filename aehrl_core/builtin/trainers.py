@@ -7,6 +7,6 @@ from aehrl_core.markers import hookimpl
 
 @hookimpl
 def aehrl_register_trainers(registry) -> None:
-    from aehrl_core.train.trainer import PPOTrainer
+    from aehrl_core.train.trainer import PPOTrainer  # defers torch: most plugin managers never train
 
     registry.add("ppo", PPOTrainer)

@@ -7,11 +7,13 @@ command module adds its subcommands with ``add_commands(subparsers)``.
 from __future__ import annotations
 
 import argparse
+import difflib
 import importlib
 import sys
 from collections.abc import Sequence
 
 from aehrl_core.errors import AehrlError
+from aehrl_core.version import __version__
 
 #: command modules, in the order ``aehrl --help`` lists them
 COMMAND_MODULES = ("aehrl_core.cli.mission", "aehrl_core.cli.learn", "aehrl_core.cli.experiment",
@@ -43,8 +45,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from aehrl_core.version import __version__
-
     parser = _Parser(prog="aehrl", description="Initial task assignment for multi-human multi-robot teams (AeHRL).",
                      epilog="Run 'aehrl COMMAND --help' for a command's arguments and examples.")
     parser.add_argument("--version", action="version", version=f"aehrl {__version__}")
@@ -68,8 +68,6 @@ def _describe(parser: argparse.ArgumentParser) -> None:
 
 def _unrecognized(parser: argparse.ArgumentParser, args: argparse.Namespace, extra: list[str]) -> None:
     """argparse's "unrecognized arguments" error, from the subcommand's parser, with the nearest option named."""
-    import difflib
-
     found = True
     while found:  # down to the subcommand that was chosen (aehrl plot timeline: two levels)
         found = False

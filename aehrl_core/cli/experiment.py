@@ -9,7 +9,7 @@ import sys
 
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
-from aehrl_core.tracking import check_reachable, resolve_uri
+from aehrl_core.tracking import check_reachable, resolve_uri, start_server, stop_server
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +38,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from aehrl_core.evaluate.runner import evaluate
+    from aehrl_core.evaluate.runner import evaluate  # defers scipy (evaluate.stats): aehrl --help stays fast
 
     if args.samples < 1:
         raise AehrlError("--samples must be at least 1")
@@ -70,7 +70,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from aehrl_core.evaluate.compare import compare
+    from aehrl_core.evaluate.compare import compare  # defers scipy (evaluate.stats): aehrl --help stays fast
 
     done = compare(args.reports, writable(args.out, directory=True))
     for setting, data in done.items():
@@ -87,8 +87,6 @@ def add_ui(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_ui(args: argparse.Namespace) -> int:
-    from aehrl_core.tracking import resolve_uri, start_server, stop_server
-
     uri = resolve_uri(args.tracking_uri)
     if uri.startswith("http"):
         raise AehrlError(f"{uri} is a server already: open it in a browser")

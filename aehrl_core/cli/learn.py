@@ -50,7 +50,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_train(args: argparse.Namespace) -> int:
-    from aehrl_core.train.run import parse_overrides
+    from aehrl_core.train.run import parse_overrides  # defers torch (train.run imports it): aehrl --help stays fast
 
     if args.resume and args.hierarchy:
         raise AehrlError("--resume continues a run with its own hierarchy: drop HIERARCHY")

@@ -8,9 +8,12 @@ import os
 import sys
 from pathlib import Path
 
+import yaml
+
 import aehrl_core as ae
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.evaluate.bound import upper_bound
 from aehrl_core.plugins import default_plugins
 from aehrl_core.validate import validate_file
 
@@ -85,7 +88,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+    from tqdm import tqdm  # defers tqdm (0.2 s): every aehrl command loads this module, only generate draws a bar
 
     if args.count < 1 or args.seed < 0 or args.start < 0:
         raise AehrlError("--count must be positive, --seed and --start non-negative")
@@ -114,8 +117,6 @@ def _index(name: str, width: int) -> int | None:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    from aehrl_core.evaluate.bound import upper_bound
-
     scenario = ae.load_scenario(args.scenario)
     context = ae.load_context(args.context, scenario=scenario)
     result = ae.simulate(context, args.plan, scenario=scenario, fidelity=args.fidelity, seed=args.seed)
@@ -147,8 +148,6 @@ def write_plan(plan, out: str | None, made_by: str) -> int:
         ae.dump_data(plan.to_data(), out)
         print(f"wrote {made_by} plan to {out}")
     else:
-        import yaml
-
         sys.stdout.write(yaml.safe_dump(plan.to_data(), sort_keys=False))
     return 0
 

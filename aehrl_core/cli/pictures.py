@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
+import aehrl_core as ae
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate import plots
+from aehrl_core.plugins import nearest
 
 #: what ``--out`` may end with (matplotlib writes them without extra dependencies)
 FORMATS = (".png", ".svg", ".pdf")
@@ -51,9 +55,6 @@ def _out(value: str) -> Path:
 
 
 def cmd_mission(args: argparse.Namespace) -> int:
-    import aehrl_core as ae
-    from aehrl_core.evaluate import plots
-
     out = _out(args.out)
     scenario = ae.load_scenario(args.scenario)
     context = ae.load_context(args.context, scenario=scenario)
@@ -74,15 +75,11 @@ def resolve_option(value: str, names: list[str]) -> str:
         return names[index]
     if value in names:
         return value
-    from aehrl_core.plugins import nearest
 
     raise AehrlError(f"unknown option '{value}'{nearest(value, names)} (options: {', '.join(names)})")
 
 
 def cmd_attention(args: argparse.Namespace) -> int:
-    import aehrl_core as ae
-    from aehrl_core.evaluate import plots
-
     out = _out(args.out)
     policy = ae.load_policy(args.checkpoint)
     option = resolve_option(args.option, policy.policy.option_names)
@@ -94,10 +91,6 @@ def cmd_attention(args: argparse.Namespace) -> int:
 
 
 def cmd_pareto(args: argparse.Namespace) -> int:
-    import json
-
-    from aehrl_core.evaluate import plots
-
     out = _out(args.out)
     try:
         report = json.loads(Path(args.report).read_text(encoding="utf-8"))

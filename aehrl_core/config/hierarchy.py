@@ -14,7 +14,8 @@ from typing import Any, Literal
 
 from pydantic import Field, ValidationInfo, model_validator
 
-from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.config.bundled import search_folders
+from aehrl_core.config.loader import Document, document_from, read_document, validate
 from aehrl_core.config.parts import PartSpec, resolve
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import LocatedValueError
@@ -126,8 +127,6 @@ class HierarchyConfig(StrictModel):
 
 def load_hierarchy(source: Document | str | Path | dict[str, Any], *, plugins: Plugins | None = None) -> HierarchyConfig:
     """A validated hierarchy from a file, a Document or plain data."""
-    from aehrl_core.config.loader import document_from
-
     if isinstance(source, dict):
         doc = document_from(source, "<hierarchy>")
     elif isinstance(source, Document):
@@ -139,8 +138,6 @@ def load_hierarchy(source: Document | str | Path | dict[str, Any], *, plugins: P
 
 def hierarchy_path(name: str | Path) -> Path:
     """A hierarchy file from a path or a model name (``aehrl4``) under ``./hierarchies`` or the project's."""
-    from aehrl_core.config.bundled import search_folders
-
     path = Path(name)
     if path.suffix in (".yaml", ".yml", ".json") or path.exists():
         return path

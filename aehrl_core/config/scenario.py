@@ -4,16 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from aehrl_core.config.bundled import known_names, search_folders
 from aehrl_core.config.loader import Document, read_document, validate
 from aehrl_core.domain.base import StrictModel
+from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import ConfigError, RegistryError
-from aehrl_core.plugins import Plugins
+from aehrl_core.plugins import Plugins, default_plugins
 
-if TYPE_CHECKING:
-    from aehrl_core.domain.scenario import Scenario
+DEFAULT_SCENARIO_TYPE = "surveillance"
 
 
 class ScenarioConfig(StrictModel):
@@ -65,3 +65,19 @@ def rebuild_scenario(saved: Mapping[str, Any], plugins: Plugins) -> Scenario:
     config a worker process is started with): its ``type`` picks the registered class."""
     cls = plugins.scenarios.get(saved["type"])
     return cls.from_config(cls.Config.model_validate(saved), plugins)
+
+
+def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None) -> Scenario:
+    """A configured scenario object from a file, a name, a config, or the default (``None``)."""
+    plugins = plugins or default_plugins()
+    if isinstance(spec, Scenario):
+        return spec
+    if spec is None:
+        cls = plugins.scenarios.get(DEFAULT_SCENARIO_TYPE)
+        config = cls.Config()
+    elif isinstance(spec, ScenarioConfig):
+        cls, config = plugins.scenarios.get(spec.type), spec
+    else:
+        config = load_scenario_config(scenario_path(spec), plugins)
+        cls = plugins.scenarios.get(config.type)
+    return cls.from_config(config, plugins)

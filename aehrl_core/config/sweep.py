@@ -18,9 +18,14 @@ from typing import Annotated, Any
 
 from pydantic import BeforeValidator, Field, ValidationInfo, model_validator
 
+from aehrl_core.config.bundled import known_names
+from aehrl_core.config.hierarchy import hierarchy_path
 from aehrl_core.config.loader import Document, read_document, validate
+from aehrl_core.config.parts import PartSpec, resolve
+from aehrl_core.config.scenario import load_scenario_config, scenario_path
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import AehrlError, LocatedValueError
+from aehrl_core.plugins import default_plugins, nearest
 
 _SUFFIXES = (".yaml", ".yml", ".json")
 #: trainer settings a cell must keep: cells are Ray tasks of one CPU (no process pools inside a task)
@@ -84,10 +89,6 @@ class SweepConfig(StrictModel):
 
     @model_validator(mode="after")
     def _cross_checks(self, info: ValidationInfo) -> SweepConfig:
-        from aehrl_core.config.parts import PartSpec, resolve
-        from aehrl_core.config.scenario import load_scenario_config
-        from aehrl_core.plugins import nearest
-
         context = info.context or {}
         plugins, base = context.get("plugins"), context.get("base")
         ids: dict[str, int] = {}
@@ -149,8 +150,6 @@ def _is_file_name(name: str) -> bool:
 
 def hierarchy_file(name: str, base: Path) -> Path:
     """A hierarchy entry as a file: a path relative to the sweep file, or a model name (``aehrl4``)."""
-    from aehrl_core.config.hierarchy import hierarchy_path
-
     return (Path(base) / name) if _is_file_name(name) else hierarchy_path(name)
 
 
@@ -160,22 +159,16 @@ def hierarchy_id(name: str) -> str:
 
 
 def known_hierarchies() -> list[str]:
-    from aehrl_core.config.bundled import known_names
-
     return known_names("hierarchies")
 
 
 def scenario_file(name: str, base: Path) -> Path:
     """A scenario entry as a file: a path relative to the sweep file, or a setting name (``setting_a``)."""
-    from aehrl_core.api import scenario_path
-
     return (Path(base) / name) if _is_file_name(name) else scenario_path(name)
 
 
 def load_sweep(source: str | Path | Document, *, plugins=None) -> tuple[SweepConfig, Path]:
     """A validated sweep and the folder its relative paths start from."""
-    from aehrl_core.plugins import default_plugins
-
     doc = source if isinstance(source, Document) else read_document(source)
     base = Path(doc.source).resolve().parent
     config = validate(SweepConfig, doc, context={"plugins": plugins or default_plugins(), "base": base})
@@ -207,9 +200,6 @@ class Cell:
 
 def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None) -> list[Cell]:
     """Every cell of the sweep in grid order: per setting, each model x seed, then each baseline."""
-    from aehrl_core.config.scenario import load_scenario_config
-    from aehrl_core.plugins import default_plugins
-
     plugins = plugins or default_plugins()
     cells = []
     for name in config.grid.scenarios:

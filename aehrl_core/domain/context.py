@@ -14,6 +14,7 @@ from pydantic import ValidationInfo, field_validator, model_validator
 
 from aehrl_core.domain.base import Id, Pair, StrictModel
 from aehrl_core.errors import LocatedValueError
+from aehrl_core.plugins import nearest
 
 QUARTER_PI = math.pi / 4
 #: reserved decision values, never entity ids
@@ -53,8 +54,6 @@ class Robot(StrictModel):
     def _known_type(cls, value: str, info: ValidationInfo) -> str:
         known = (info.context or {}).get("robot_types")
         if known is not None and value not in known:
-            from aehrl_core.plugins import nearest
-
             raise ValueError(f"unknown robot type '{value}'{nearest(value, sorted(known))} "
                              f"(known: {', '.join(sorted(known))})")
         return value

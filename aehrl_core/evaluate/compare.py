@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate.plots import comparison_chart
+from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import paired, stars, welch
 
 _FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
@@ -31,8 +33,6 @@ def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
     per-context arrays concatenated, the summary recomputed, ``seeds`` counted. The same contender
     twice (same kind, source, budget and samples: a duplicate, not a seed) is an error.
     """
-    from aehrl_core.evaluate.runner import FORMAT
-
     by_setting: dict[str, dict[str, Any]] = {}
     seen: dict[tuple[str, str], set[tuple]] = {}
     for path in paths:
@@ -63,8 +63,6 @@ def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
 
 def _pool(pooled: dict[str, Any], entry: dict[str, Any]) -> dict[str, Any]:
     """Another seed of a contender: its per-context values appended, the summary recomputed."""
-    from aehrl_core.evaluate.runner import summarise
-
     per_context = {m: list(pooled["per_context"][m]) + list(entry["per_context"][m])
                    for m in pooled["per_context"] if m in entry["per_context"]}
     return {**pooled, "per_context": per_context, "summary": summarise(per_context), "seeds": pooled["seeds"] + 1}
@@ -153,8 +151,6 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> s
 
 def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str, Any]]:
     """Write the comparison of every setting found in ``paths`` to ``out``; returns the rows per setting."""
-    from aehrl_core.evaluate.plots import comparison_chart
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}

@@ -7,20 +7,19 @@ that sets them beside the baselines. The link to the training run is the ``aehrl
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 from typing import Any
 
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.domain.streams import plan_seed
+from aehrl_core.evaluate import plots
+from aehrl_core.tracking import Tracker
 
 
 def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, tracking_uri: str | None,
                    pictures: bool = True) -> list[str]:
     """Log every contender of ``report`` as an evaluation run; returns their run ids."""
-    import tempfile
-
-    from aehrl_core.tracking import Tracker
-
     tracker = Tracker(tracking_uri)
     ids = []
     for entry in report["contenders"]:
@@ -51,11 +50,9 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, track
 
 def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario, tmp: Path) -> list[Path]:
     """The first evaluation context's timeline and map under this contender's plan, and its attention."""
-    from aehrl_core.evaluate import plots
-
     context = scenario.context("evaluation", report["seed"], 0)
     if entry["kind"] == "learned":
-        from aehrl_core.assign import load_policy
+        from aehrl_core.assign import load_policy  # defers torch: only a learned contender's pictures need it
 
         policy = load_policy(entry["source"], scenario=scenario)
         plan = policy.assign(context, samples=entry["samples"], seed=report["seed"])

@@ -25,13 +25,16 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
-from aehrl_core.config.scenario import rebuild_scenario
+from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.domain.streams import plan_seed, sample_seed
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.bound import bound_ratios, upper_bound
+from aehrl_core.evaluate.logging import log_evaluation
 from aehrl_core.evaluate.stats import mean_std
+from aehrl_core.files import dump_data
 from aehrl_core.plugins import default_plugins
 
 FORMAT = "aehrl-evaluation/1"
@@ -71,8 +74,9 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
     A checkpoint directory may carry test-time settings (docs/results.md): ``RUN+aug8+samples4+polish1000``
     decodes 8 copies of each context, 4 plans each, and polishes the best with 1000 simulations.
     """
-    from aehrl_core.assign import parse_contender
-    from aehrl_core.train import checkpoint as ck
+    # the baseline pool's spawned workers import this module: they never load torch
+    from aehrl_core.assign import parse_contender  # defers torch
+    from aehrl_core.train import checkpoint as ck  # defers torch
 
     out: list[Contender] = []
     for spec in specs:
@@ -138,7 +142,7 @@ def _score(scenario: Scenario, context, plan, seed: int, index: int, seconds: fl
 
 def _learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list[int], chunk: int = 50):
     """Yield ``(index, row)``: greedy (or best-of-N) plans decoded in batches; time per plan = batch time / size."""
-    from aehrl_core.assign import load_policy
+    from aehrl_core.assign import load_policy  # defers torch: see resolve_contenders
 
     policy = load_policy(contender.source, scenario=scenario)
     settings = {"samples": contender.samples, "seed": seed, "augment": contender.augment, "polish": contender.polish}
@@ -162,10 +166,6 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
              samples: int = 1, out: str | Path | None = None, workers: int | None = None,
              tracking: bool = True, tracking_uri: str | None = None, progress: bool = True) -> dict[str, Any]:
     """Evaluate contenders on ``episodes`` contexts ``("evaluation", seed, 0..)``; returns (and writes) the report."""
-    from tqdm import tqdm
-
-    from aehrl_core.api import load_scenario
-
     scenario = load_scenario(scenario)
     if episodes < 2:
         raise AehrlError("--episodes must be at least 2 (standard deviations and t-tests need two)")
@@ -216,12 +216,9 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
               "seed": seed, "episodes": episodes, "machine": machine(),
               "contenders": [{**asdict(r.contender), "summary": r.summary, "per_context": r.per_context}
                              for r in results]}
-    from aehrl_core.api import dump_data
 
     dump_data(report, out)
     if tracking:
-        from aehrl_core.evaluate.logging import log_evaluation
-
         log_evaluation(report, out, scenario, tracking_uri)
     for r in results:
         parts = _parts_file(out, r.contender, scenario, seed)

@@ -17,11 +17,13 @@ import re
 from pathlib import Path
 from typing import Any
 
+import numpy
 import torch
 import yaml
 
 from aehrl_core.errors import CheckpointError
 from aehrl_core.files import atomic_write
+from aehrl_core.version import __version__
 
 FORMAT = "aehrl-checkpoint/1"
 WEIGHTS, META, STATE = "model.pt", "model.yaml", "checkpoint.pt"
@@ -96,9 +98,5 @@ def load_meta(directory: Path) -> dict[str, Any]:
 
 
 def versions() -> dict[str, str]:
-    import numpy
-
-    from aehrl_core.version import __version__
-
     return {"aehrl": __version__, "torch": str(torch.__version__), "numpy": numpy.__version__,
             "python": platform.python_version()}

@@ -6,6 +6,7 @@ so only small index arrays cross process borders. With ``workers=0`` everything 
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -18,6 +19,7 @@ import numpy as np
 
 from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.context import Context
+from aehrl_core.domain.plan import IndexedPlan
 from aehrl_core.domain.scenario import CompiledContext, Scenario
 from aehrl_core.plugins import default_plugins
 
@@ -39,8 +41,6 @@ def _exit_with_parent(parent: int) -> None:
     """End this worker when the training process dies, even by SIGKILL: Linux's ``PR_SET_PDEATHSIG``
     (elsewhere a no-op), then a check that the parent did not die before that took effect."""
     if sys.platform.startswith("linux"):
-        import ctypes
-
         try:
             ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # 1: PR_SET_PDEATHSIG
         except (AttributeError, OSError):
@@ -68,8 +68,6 @@ def _compiled(scenario: Scenario, cache: dict, key: ContextKey) -> tuple[Context
 
 def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
     """Per job, ``(score, makespan, sum of points)`` per plan: the expected score, or a sampled one with seeds."""
-    from aehrl_core.domain.plan import IndexedPlan
-
     out = []
     for job in jobs:
         context, compiled = _compiled(scenario, cache, job.key)

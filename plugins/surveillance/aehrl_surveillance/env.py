@@ -45,10 +45,13 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from aehrl_core.config.inputs import load_context
+from aehrl_core.config.scenario import load_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import IndexedPlan
 from aehrl_core.domain.streams import SPLITS
 from aehrl_core.plugins import nearest
+from aehrl_surveillance.features import SPEED_SCALE
 
 REWARDS = ("normalised", "expected", "sampled")
 FIDELITIES = ("kinematic", "physics")
@@ -102,8 +105,6 @@ class HierarchicalSurveillanceEnv(gymnasium.Env):
                  split: str = "train", seed_stream: int = 0, fidelity: str | None = None,
                  reward: str = "normalised", n_contexts: int | None = None,
                  render_mode: str | None = None) -> None:
-        from aehrl_core.api import load_scenario
-
         if render_mode is not None:
             raise ValueError(f"render_mode {render_mode!r} is not supported (this env does not render)")
         if split not in SPLITS:
@@ -165,8 +166,6 @@ class HierarchicalSurveillanceEnv(gymnasium.Env):
         if kind == "tasks":
             return math.sqrt(2.0)
         if kind == "robots":
-            from aehrl_surveillance.features import SPEED_SCALE
-
             types = self.scenario.robot_types
             top = max(max(types[t].speed_low, types[t].speed_auto, types[t].speed_high)
                       for t in self.scenario.config.robot_types)
@@ -181,8 +180,6 @@ class HierarchicalSurveillanceEnv(gymnasium.Env):
         if unknown or len(options) > 1:
             raise ValueError(f"reset options take at most one of 'index', 'context'; got {sorted(options)}")
         if "context" in options:
-            from aehrl_core.api import load_context
-
             context = load_context(options["context"], scenario=self.scenario)
             sizes = dict(zip(("humans", "robots", "tasks"), context.sizes()))
             if sizes != self.sizes:
@@ -286,8 +283,6 @@ class SurveillanceEnv(HierarchicalSurveillanceEnv):
     def __init__(self, scenario: Any = "setting_a", split: str = "train", seed_stream: int = 0,
                  fidelity: str | None = None, reward: str = "normalised", n_contexts: int | None = None,
                  render_mode: str | None = None) -> None:
-        from aehrl_core.api import load_scenario
-
         scenario = load_scenario(scenario)
         super().__init__(scenario, options=[[f.name for f in scenario.decision_fields]], split=split,
                          seed_stream=seed_stream, fidelity=fidelity, reward=reward, n_contexts=n_contexts,

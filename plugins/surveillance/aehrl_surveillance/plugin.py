@@ -3,34 +3,31 @@
 from __future__ import annotations
 
 from aehrl_core import hookimpl
+from aehrl_surveillance.baselines import greedy, local_search
+from aehrl_surveillance.human import PaperHumanModel
+from aehrl_surveillance.robots import UAV, UGV
+from aehrl_surveillance.routes import nearest_neighbour
+from aehrl_surveillance.scenario import SurveillanceScenario
 
 
 @hookimpl
 def aehrl_register_scenarios(registry) -> None:
-    from aehrl_surveillance.scenario import SurveillanceScenario
-
     registry.add("surveillance", SurveillanceScenario)
 
 
 @hookimpl
 def aehrl_register_robot_types(registry) -> None:
-    from aehrl_surveillance.robots import UAV, UGV
-
     registry.add("uav", UAV)
     registry.add("ugv", UGV)
 
 
 @hookimpl
 def aehrl_register_human_models(registry) -> None:
-    from aehrl_surveillance.human import PaperHumanModel
-
     registry.add("paper", PaperHumanModel)
 
 
 @hookimpl
 def aehrl_register_route_planners(registry) -> None:
-    from aehrl_surveillance.routes import nearest_neighbour
-
     registry.add("nearest_neighbour", nearest_neighbour)
 
 
@@ -42,7 +39,5 @@ def aehrl_register_envs(registry) -> None:
 
 @hookimpl
 def aehrl_register_baselines(registry) -> None:
-    from aehrl_surveillance.baselines import greedy, local_search
-
     registry.add("greedy", greedy)
     registry.add("local_search", local_search)

@@ -12,6 +12,7 @@ from typing import Literal, get_args
 import numpy as np
 from pydantic import Field, ValidationInfo, field_validator, model_validator
 
+from aehrl_core.config.loader import document_from, validate
 from aehrl_core.config.parts import PartSpec, resolve
 from aehrl_core.config.scenario import ScenarioConfig
 from aehrl_core.domain.base import Pair, StrictModel
@@ -19,9 +20,12 @@ from aehrl_core.domain.context import Context
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.domain.plan import IndexedPlan, Plan, check_plan, plan_from_indices
 from aehrl_core.domain.result import BusyInterval, SimulationResult, TaskRecord
+from aehrl_core.domain.robots import QUALITIES
 from aehrl_core.domain.streams import context_rng
 from aehrl_core.errors import LocatedValueError
 from aehrl_core.plugins import Plugins
+from aehrl_surveillance import features as ft
+from aehrl_surveillance.bound import upper_bound
 from aehrl_surveillance.generator import generate_context
 from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
@@ -94,8 +98,6 @@ class SurveillanceScenario:
 
     def replace(self, **changes) -> SurveillanceScenario:
         """The same scenario with some config keys changed (validated like a file would be)."""
-        from aehrl_core.config.loader import document_from, validate
-
         data = {**self.config.model_dump(mode="python"), **changes}
         config = validate(self.Config, document_from(data, f"<{self.name}>"), context={"plugins": self.plugins})
         return type(self)(config, self.plugins)
@@ -121,32 +123,29 @@ class SurveillanceScenario:
     # -- network inputs ---------------------------------------------------------------------
     def features(self, context: Context) -> dict[str, np.ndarray]:
         """Per-entity features ``{"humans": (k, h), "robots": (i, r), "tasks": (j, w)}`` (float32)."""
-        from aehrl_surveillance import features as ft
-
         return {"humans": ft.human_features(context),
                 "robots": ft.robot_features(context, self.robot_types, self.config.robot_types),
                 "tasks": ft.task_features(context)}
 
     def feature_dims(self) -> dict[str, int]:
-        from aehrl_surveillance import features as ft
-
         return {"humans": ft.HUMAN_DIM, "robots": ft.robot_dim(self.config.robot_types), "tasks": ft.TASK_DIM}
 
     # -- plan-state (SPEC 6.6) ----------------------------------------------------------------
     def plan_inputs(self, contexts: Sequence[Context]) -> dict[str, np.ndarray]:
         """What :meth:`plan_state` reads, stacked over contexts of one team size."""
+        # defers torch (plan_state.py): the simulator workers and the search baselines never build a network
         from aehrl_surveillance.plan_state import plan_inputs
 
         return plan_inputs(contexts, self.robot_types)
 
     def plan_state_dims(self) -> dict[str, int]:
-        from aehrl_surveillance.plan_state import DIMS
+        from aehrl_surveillance.plan_state import DIMS  # defers torch: see plan_inputs
 
         return dict(DIMS)
 
     def plan_state(self, inputs, decisions, previous=None):
         """Routes, times, image quality and human load that ``decisions`` (index tensors) imply."""
-        from aehrl_surveillance.plan_state import plan_state
+        from aehrl_surveillance.plan_state import plan_state  # defers torch: see plan_inputs
 
         return plan_state(inputs, decisions, self.config.deadline_s, previous)
 
@@ -216,8 +215,6 @@ class SurveillanceScenario:
         return self._result(context, compiled, indexed, out, expected, sampled, seed, scored, fidelity)
 
     def _result(self, context, compiled, indexed, out, expected, sampled, seed, scored, fidelity) -> SimulationResult:
-        from aehrl_core.domain.robots import QUALITIES
-
         names = {f.name: f.choices([e.id for e in getattr(context, f.candidates)]) for f in self.decision_fields}
         tasks = {}
         for t, task in enumerate(context.tasks):
@@ -241,8 +238,6 @@ class SurveillanceScenario:
 
         None when the human model offers no ``ceiling`` (a plugin model the bound cannot see into).
         """
-        from aehrl_surveillance.bound import upper_bound
-
         ceiling = getattr(self.human_model, "ceiling", None)
         if ceiling is None:
             return None
