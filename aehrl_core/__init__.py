@@ -20,20 +20,21 @@ from aehrl_core.api import (  # noqa: E402
 )
 from aehrl_core.errors import AehrlError, ConfigError, PlanError  # noqa: E402
 from aehrl_core.markers import hookimpl  # noqa: E402
+from aehrl_core.plugins import Plugins, build_plugin_manager  # noqa: E402
 from aehrl_core.version import __version__  # noqa: E402
 
 
 def load_policy(path, *, scenario=None, tracking_uri=None):
     """A trained policy from ``aehrl train``'s output directory or MLflow (``runs:/<id>/model``):
     ``load_policy(d).assign(context)``."""
-    from aehrl_core.assign import load_policy as _load
+    from aehrl_core.assign import load_policy as _load  # defers torch: import aehrl_core stays light
 
     return _load(path, scenario=scenario, tracking_uri=tracking_uri)
 
 
 def train_model(hierarchy=None, scenario="setting_a", **kwargs):
     """Train a hierarchy (see :func:`aehrl_core.train.run.train`); returns a TrainResult."""
-    from aehrl_core.train.run import train as _train
+    from aehrl_core.train.run import train as _train  # defers torch: import aehrl_core stays light
 
     return _train(hierarchy, scenario, **kwargs)
 
@@ -50,8 +51,6 @@ def _register_envs() -> None:
     is imported here. Nothing a plugin does may break the import: a broken plugin (a failed import, a
     misspelt hook) is reported, with its fix, by the same code when the plugins are first used.
     """
-    from aehrl_core.plugins import Plugins, build_plugin_manager
-
     try:
         Plugins(build_plugin_manager()).register_envs()
     except Exception:  # noqa: BLE001 - raised again, with context, on first use

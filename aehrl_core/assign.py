@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import re
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -20,12 +21,16 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 import torch
 
-from aehrl_core.config.scenario import rebuild_scenario
+from aehrl_core.config.hierarchy import load_hierarchy
+from aehrl_core.config.inputs import load_context
+from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
+from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.plugins import default_plugins
 from aehrl_core.train import checkpoint as ck
 
 if TYPE_CHECKING:
@@ -205,8 +210,6 @@ class TrainedPolicy:
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
         """
-        from aehrl_core.api import load_context
-
         return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
                                 augment=augment, polish=polish, symmetries=symmetries)[0]
 
@@ -222,14 +225,7 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
     """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``, or its MLflow model ``runs:/<id>/model``
     (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else ``sqlite:///mlflow.db``);
     weights load with ``weights_only=True``."""
-    from aehrl_core.api import load_scenario
-    from aehrl_core.config.hierarchy import load_hierarchy
-    from aehrl_core.models.hierarchy import HierarchicalPolicy
-    from aehrl_core.plugins import default_plugins
-
     if str(path).startswith(("runs:/", "models:/")):
-        import tempfile
-
         from aehrl_core.train import pyfunc  # mlflow: imported only for a model in MLflow
 
         with tempfile.TemporaryDirectory() as tmp:

@@ -21,7 +21,13 @@ import sys
 import time
 from pathlib import Path
 
+import aehrl_core as ae
 from aehrl_core.errors import AehrlError, ArgumentError
+from aehrl_core.evaluate import plots
+from aehrl_core.evaluate.compare import compare
+from aehrl_core.evaluate.runner import evaluate, machine
+from aehrl_core.train import checkpoint as ck
+from aehrl_core.train.run import parse_overrides
 
 #: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
 #: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 120 iterations, ~15 min)
@@ -32,9 +38,6 @@ EPISODES = 100
 
 
 def _train(name: str, iterations: int, out: Path, seed: int, quiet: bool, overrides: dict) -> Path:
-    import aehrl_core as ae
-    from aehrl_core.train import checkpoint as ck
-
     run_dir = out / "runs" / name
     if (run_dir / ck.STATE).is_file():
         state = ck.load_tensors(run_dir / ck.STATE)
@@ -55,8 +58,6 @@ def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], 
                       ) -> dict | None:
     """The report at ``path`` when it holds exactly these contenders on these contexts and every model's
     weights are older than it (a model trained further since has to be evaluated again); else None."""
-    from aehrl_core.train import checkpoint as ck
-
     if not path.is_file():
         return None
     report = json.loads(path.read_text(encoding="utf-8"))
@@ -97,10 +98,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from aehrl_core.evaluate.compare import compare
-    from aehrl_core.evaluate.runner import evaluate, machine
-    from aehrl_core.train.run import parse_overrides
-
     for flag, value in (("--iterations", args.iterations), ("--search-budget", args.search_budget)):
         if value is not None and value < 1:
             raise ArgumentError(f"{flag} must be at least 1, got {value}")
@@ -139,9 +136,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _pictures(out: Path, checkpoint: str, seed: int) -> list[Path]:
-    import aehrl_core as ae
-    from aehrl_core.evaluate import plots
-
     folder = out / "pictures"
     folder.mkdir(parents=True, exist_ok=True)
     policy = ae.load_policy(checkpoint)

@@ -13,12 +13,16 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
+import socket
 import subprocess
 import sys
 import time
+import urllib.request
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlsplit
 
 from aehrl_core.errors import AehrlError
 
@@ -36,6 +40,13 @@ TAG_SOURCE_TYPE = "mlflow.source.type"
 TAG_GIT_COMMIT = "mlflow.source.git.commit"
 SOURCE_TYPE = "LOCAL"
 TAG_PARENT = "mlflow.parentRunId"  #: never set by aehrl: a child run is collapsed in the UI's table and charts
+# aehrl's own tags: what a run is (TAG_KIND: "train" or "evaluation"), of which model, setting and seed;
+# an evaluation run's contender, its episodes and evaluation seed, and the training run it evaluates
+TAG_KIND, TAG_MODEL, TAG_SETTING, TAG_SEED = "aehrl.kind", "aehrl.model", "aehrl.setting", "aehrl.seed"
+TAG_OUT = "aehrl.out"  #: a training run's output folder
+TAG_EVAL_SEED, TAG_EPISODES, TAG_CONTENDER = "aehrl.eval_seed", "aehrl.episodes", "aehrl.contender"
+TAG_TRAIN_RUN_ID, TAG_TRAIN_SETTING = "aehrl.train_run_id", "aehrl.train_setting"
+TAG_SWEEP, TAG_CELL = "aehrl.sweep", "aehrl.cell"  #: a sweep cell's runs
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 # MLflow's telemetry fetches its config over the network from a background thread at import, and
@@ -60,8 +71,8 @@ def resolve_uri(uri: str | None) -> str:
         raise AehrlError(f"tracking URI '{uri}': unknown scheme '{scheme}' (use sqlite:///FILE, postgresql://, "
                          "mysql://, mssql://, http(s)://HOST:PORT or databricks)")
     if not uri.startswith(("http:", "https:", "databricks")):
-        from sqlalchemy.engine import make_url
-        from sqlalchemy.exc import ArgumentError
+        from sqlalchemy.engine import make_url  # defers sqlalchemy (MLflow's, 0.2 s): only a database URI needs it
+        from sqlalchemy.exc import ArgumentError  # defers sqlalchemy
 
         try:
             url = make_url(uri)
@@ -80,9 +91,6 @@ def check_reachable(uri: str, timeout: float = 5.0) -> None:
 
     MLflow's client retries an unreachable server for minutes, silently; this is asked once, up front.
     """
-    import socket
-    from urllib.parse import urlsplit
-
     if not uri.startswith(("http:", "https:")):
         return
     parts = urlsplit(uri)
@@ -211,10 +219,27 @@ class Tracker:
         existing = self.client.get_run(self.run_id).data.params
         self.client.log_batch(self.run_id, params=[p for p in items if p.key not in existing])
 
-    def set_tags(self, tags: Mapping[str, str]) -> None:
+    def set_tags(self, tags: Mapping[str, str], run_id: str | None = None) -> None:
+        """Tag this run, or the finished run ``run_id`` (a sweep tags a cell's runs once they are done)."""
         from mlflow.entities import RunTag
 
-        self.client.log_batch(self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+        self.client.log_batch(run_id or self.run_id, tags=[RunTag(k, str(v)) for k, v in tags.items()])
+
+    def search_runs(self, filter_string: str) -> list:
+        """Every run of the experiment that ``filter_string`` (MLflow's search syntax) selects, all pages."""
+        runs, token = [], None
+        while True:
+            page = self.client.search_runs([self.experiment_id], filter_string, max_results=1000, page_token=token)
+            runs.extend(page)
+            token = page.token
+            if not token:
+                return runs
+
+    def download_artifact(self, run_id: str, path: str, dst: str | Path) -> Path:
+        return Path(self.client.download_artifacts(run_id, path, str(dst)))
+
+    def delete_run(self, run_id: str) -> None:
+        self.client.delete_run(run_id)
 
     def log_metrics(self, rows: Iterable[tuple[int, Mapping[str, float]]]) -> None:
         """Log ``(step, {name: value})`` rows (non-finite values are skipped)."""
@@ -234,14 +259,16 @@ class Tracker:
     def log_artifact(self, path: str | Path, artifact_path: str | None = None) -> None:
         self.client.log_artifact(self.run_id, str(path), artifact_path)
 
+    def log_artifacts(self, folder: str | Path, artifact_path: str | None = None) -> None:
+        """Every file under ``folder``, as ``artifact_path/...``."""
+        self.client.log_artifacts(self.run_id, str(folder), artifact_path)
+
     def end(self, status: str = "FINISHED") -> None:
         if self.run_id is not None:
             self.client.set_terminated(self.run_id, status=status)
 
 
 def free_port(host: str = "127.0.0.1") -> int:
-    import socket
-
     with socket.socket() as s:
         s.bind((host, 0))
         return s.getsockname()[1]
@@ -253,8 +280,6 @@ def start_server(backend_uri: str | None = None, *, host: str = "127.0.0.1", por
 
     Returns ``(process, url)``; stop it with :func:`stop_server` (by pid, the whole process group).
     """
-    import urllib.request
-
     backend = resolve_uri(backend_uri)
     port = port or free_port(host)
     cmd = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", backend, "--host", host,
@@ -285,8 +310,6 @@ def start_server(backend_uri: str | None = None, *, host: str = "127.0.0.1", por
 
 def stop_server(proc) -> None:
     """Stop a server from :func:`start_server` by its pid (its process group: workers too)."""
-    import signal
-
     if proc.poll() is None:
         try:
             os.killpg(proc.pid, signal.SIGTERM)

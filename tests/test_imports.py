@@ -3,9 +3,7 @@
 - No cycle among modules at module level (imports under ``if TYPE_CHECKING:`` aside). ``from pkg import
   mod`` counts as an edge to ``pkg.mod`` only; a package's implicit import of its parents does not count.
 - An import inside a function defers a heavy library (torch, mlflow, ray, matplotlib, pymunk, scipy) or
-  says why on its line or the line above (``# defers mlflow: ...``). The imports hidden in functions
-  before issue 10 that still lack a reason are counted per module in UNEXPLAINED: the count may only go
-  down (lower it when you hoist or explain one), never up.
+  says why on its line or the line above (``# defers torch: ...``).
 """
 
 from __future__ import annotations
@@ -16,12 +14,6 @@ from pathlib import Path
 from helpers import ROOT
 
 HEAVY = ("torch", "mlflow", "ray", "matplotlib", "pymunk", "scipy")
-#: per module, function-level imports without a reason still left from before issue 10 (only ever lower these)
-UNEXPLAINED: dict[str, int] = {
-    "aehrl_core": 3, "aehrl_core.assign": 5, "aehrl_core.cli.sweep": 1, "aehrl_core.demo": 8,
-    "aehrl_core.evaluate.plots": 1, "aehrl_core.sweep": 20, "aehrl_core.tracking": 7, "aehrl_core.train.pyfunc": 3,
-    "aehrl_core.train.run": 7,
-}
 
 
 def _modules() -> dict[str, Path]:
@@ -111,15 +103,10 @@ def test_cycle_finder_finds_a_cycle():
 
 
 def test_imports_inside_functions_defer_a_heavy_library_or_say_why():
-    unexplained: dict[str, list[int]] = {}
+    unexplained = []
     for name, path in MODULES.items():
         lines = path.read_text(encoding="utf-8").splitlines()
         for line, target in _imports(name, path)[1]:
-            if target.split(".")[0] in HEAVY or "#" in lines[line - 1] or lines[line - 2].strip().startswith("#"):
-                continue
-            unexplained.setdefault(name, [])
-            if line not in unexplained[name]:
-                unexplained[name].append(line)
-    over = {name: (lines, UNEXPLAINED.get(name, 0)) for name, lines in unexplained.items()
-            if len(lines) > UNEXPLAINED.get(name, 0)}
-    assert not over, f"imports inside functions without a reason (module: (lines, allowed)): {over}"
+            if not (target.split(".")[0] in HEAVY or "#" in lines[line - 1] or lines[line - 2].strip().startswith("#")):
+                unexplained.append(f"{path.relative_to(ROOT)}:{line} {target}")
+    assert not unexplained, f"imports inside functions that neither defer a heavy library nor say why: {unexplained}"

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
+from aehrl_core.signals import interrupt_on_sigterm
 from aehrl_core.tracking import check_reachable, resolve_uri, start_server, stop_server
 
 
@@ -93,16 +93,11 @@ def cmd_ui(args: argparse.Namespace) -> int:
     proc, url = start_server(uri, port=args.port)
     print(f"MLflow UI for {uri} at {url}  (experiment 'aehrl'; Ctrl-C stops it)", flush=True)
     # the server has its own session: SIGTERM must stop it too, not leave it running without us
-    previous = signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        proc.wait()
-    except KeyboardInterrupt:
-        pass
-    finally:
-        stop_server(proc)
-        signal.signal(signal.SIGTERM, previous)
+    with interrupt_on_sigterm():
+        try:
+            proc.wait()
+        except KeyboardInterrupt:
+            pass
+        finally:
+            stop_server(proc)
     return 0
-
-
-def _interrupt(signum, frame) -> None:
-    raise KeyboardInterrupt

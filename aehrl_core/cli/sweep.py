@@ -23,7 +23,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from aehrl_core.sweep import sweep
+    from aehrl_core.sweep import sweep  # defers scipy (the cells evaluate) and ray: aehrl --help stays fast
 
     result = sweep(args.sweep, address=args.address, max_concurrent=args.max_concurrent,
                    tracking_uri=args.tracking_uri, out=args.out, progress=not args.quiet)

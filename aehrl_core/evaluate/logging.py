@@ -14,7 +14,8 @@ from typing import Any
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.domain.streams import plan_seed
 from aehrl_core.evaluate import plots
-from aehrl_core.tracking import Tracker
+from aehrl_core.tracking import (TAG_CONTENDER, TAG_EPISODES, TAG_EVAL_SEED, TAG_KIND, TAG_MODEL, TAG_SETTING,
+                                 TAG_TRAIN_RUN_ID, TAG_TRAIN_SETTING, Tracker)
 
 
 def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, tracking_uri: str | None,
@@ -23,13 +24,13 @@ def log_evaluation(report: dict[str, Any], path: Path, scenario: Scenario, track
     tracker = Tracker(tracking_uri)
     ids = []
     for entry in report["contenders"]:
-        tags = {"aehrl.kind": "evaluation", "aehrl.model": entry["label"], "aehrl.setting": report["setting"],
-                "aehrl.eval_seed": str(report["seed"]), "aehrl.episodes": str(report["episodes"]),
-                "aehrl.contender": entry["kind"]}
+        tags = {TAG_KIND: "evaluation", TAG_MODEL: entry["label"], TAG_SETTING: report["setting"],
+                TAG_EVAL_SEED: str(report["seed"]), TAG_EPISODES: str(report["episodes"]),
+                TAG_CONTENDER: entry["kind"]}
         if entry.get("train_run_id"):
-            tags["aehrl.train_run_id"] = entry["train_run_id"]
+            tags[TAG_TRAIN_RUN_ID] = entry["train_run_id"]
         if entry.get("setting") and entry["kind"] == "learned":
-            tags["aehrl.train_setting"] = entry["setting"]
+            tags[TAG_TRAIN_SETTING] = entry["setting"]
         run_id = tracker.start(f"eval {entry['label']} {report['setting']}", tags)
         status = "FAILED"
         try:

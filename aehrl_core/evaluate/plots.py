@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aehrl_core.errors import AehrlError
 
 
@@ -384,8 +386,6 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
     learned contender above or left of it plans better for its time. ``report`` is what
     :func:`aehrl_core.evaluate.runner.evaluate` writes; its mean upper bound, if any, is a dashed line.
     """
-    import numpy as np
-
     plt = _pyplot()
     points = []
     for c in report["contenders"]:

@@ -16,8 +16,11 @@ from pathlib import Path
 import mlflow
 from mlflow.pyfunc import PythonModel
 
+from aehrl_core.assign import load_policy
 from aehrl_core.errors import ArgumentError
+from aehrl_core.tracking import Tracker, check_reachable, resolve_uri
 from aehrl_core.train import checkpoint as ck
+from aehrl_core.version import __version__
 
 ARTIFACT_PATH = "model"  #: where the model sits among a training run's artifacts
 _BAR = "MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR"
@@ -31,8 +34,6 @@ class PolicyModel(PythonModel):
     _skip_type_hint_validation = True
 
     def load_context(self, context) -> None:
-        from aehrl_core.assign import load_policy
-
         self.policy = load_policy(Path(context.artifacts[ck.WEIGHTS]).parent)
 
     def predict(self, context, model_input, params=None):  # noqa: ARG002 -- MLflow's signature
@@ -44,15 +45,14 @@ class PolicyModel(PythonModel):
                 for c in contexts]  # one at a time: a batch must share its team size
 
 
-def log_model(client, run_id: str, checkpoint: Path) -> None:
-    """Save ``checkpoint``'s ``model.pt`` and ``model.yaml`` as a pyfunc model, logged as the run's ``model/``."""
-    from aehrl_core import __version__
-
+def log_model(tracker: Tracker, checkpoint: Path) -> None:
+    """Save ``checkpoint``'s ``model.pt`` and ``model.yaml`` as a pyfunc model, logged as the tracker's run's
+    ``model/``."""
     with tempfile.TemporaryDirectory() as tmp:
         mlflow.pyfunc.save_model(Path(tmp) / ARTIFACT_PATH, python_model=__file__,
                                  artifacts={name: str(checkpoint / name) for name in (ck.WEIGHTS, ck.META)},
                                  pip_requirements=[f"aehrl=={__version__}"])  # not inferred: that loads it twice
-        client.log_artifacts(run_id, str(Path(tmp) / ARTIFACT_PATH), ARTIFACT_PATH)
+        tracker.log_artifacts(Path(tmp) / ARTIFACT_PATH, ARTIFACT_PATH)
 
 
 def download(uri: str, dst: Path, tracking_uri: str | None = None) -> Path:
@@ -61,8 +61,6 @@ def download(uri: str, dst: Path, tracking_uri: str | None = None) -> Path:
     A run from before the pyfunc model holds ``model/model.pt`` and ``model/model.yaml`` directly: found too.
     """
     from mlflow.exceptions import MlflowException
-
-    from aehrl_core.tracking import check_reachable, resolve_uri
 
     tracking_uri = resolve_uri(tracking_uri)
     check_reachable(tracking_uri)

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import copy
 import json
-import signal
-
 from collections.abc import Mapping
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -19,13 +17,19 @@ from pathlib import Path
 from typing import Any
 
 import torch
+import yaml
+from tqdm import tqdm
 
 from aehrl_core.config.hierarchy import HierarchyConfig, hierarchy_path, load_hierarchy
 from aehrl_core.config.loader import Document, validate
-from aehrl_core.config.scenario import rebuild_scenario
+from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.evaluate.plots import training_curve
 from aehrl_core.models.hierarchy import build_policy
+from aehrl_core.plugins import default_plugins
+from aehrl_core.signals import interrupt_on_sigterm
+from aehrl_core.tracking import TAG_KIND, TAG_MODEL, TAG_OUT, TAG_SEED, TAG_SETTING, Tracker, flatten
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.rollout import Scorer
@@ -43,8 +47,6 @@ class TrainResult:
 
 def parse_overrides(items: list[str] | None) -> dict[str, Any]:
     """``["lr=1e-3", "baseline=value"]`` -> ``{"lr": 0.001, "baseline": "value"}`` (JSON, else YAML, else text)."""
-    import yaml
-
     out: dict[str, Any] = {}
     for item in items or []:
         key, sep, raw = item.partition("=")
@@ -75,23 +77,12 @@ def _meta(hierarchy: HierarchyConfig, scenario: Scenario, config: PPOConfig, see
             "scenario": scenario.config.model_dump(mode="json"), "versions": ck.versions(), **extra}
 
 
-class _Interrupted(Exception):
-    pass
-
-
-def _raise_interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
-    raise _Interrupted()
-
-
 def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: ScenarioLike = "setting_a", *,
           iterations: int | None = None, seed: int = 0, out: str | Path | None = None,
           tracking_uri: str | None = None, tracking: bool = True, device: str = "cpu",
           overrides: Mapping[str, Any] | None = None, resume: str | Path | None = None,
           progress: bool = True) -> TrainResult:
     """Train a hierarchy on a scenario; see ``aehrl train --help``. Returns where the model is."""
-    from aehrl_core.api import load_scenario
-    from aehrl_core.plugins import default_plugins
-
     plugins = default_plugins()
     overrides = dict(overrides or {})
     if iterations is not None:
@@ -134,16 +125,13 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
             state = json.loads(saved["run"])
         meta = _meta(hierarchy_cfg, scenario, config, seed)
         if tracking:
-            from aehrl_core.tracking import Tracker
-
             tracker = Tracker(tracking_uri)
             if state["run_id"]:
                 tracker.resume(state["run_id"])
             else:
                 state["run_id"] = tracker.start(f"{hierarchy_cfg.name}-{scenario.name}-s{seed}", {
-                    "aehrl.kind": "train", "aehrl.model": hierarchy_cfg.name, "aehrl.setting": scenario.name,
-                    "aehrl.seed": str(seed), "aehrl.out": str(out.resolve())})
-                from aehrl_core.tracking import flatten
+                    TAG_KIND: "train", TAG_MODEL: hierarchy_cfg.name, TAG_SETTING: scenario.name,
+                    TAG_SEED: str(seed), TAG_OUT: str(out.resolve())})
 
                 tracker.log_params(flatten({"seed": seed, "hierarchy": meta["hierarchy"], "trainer": meta["trainer"],
                                             "scenario": meta["scenario"], "versions": meta["versions"]}))
@@ -153,8 +141,6 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
 
 def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict, tracker, progress: bool
           ) -> TrainResult:
-    from tqdm import tqdm
-
     out.mkdir(parents=True, exist_ok=True)
     pending: list[tuple[int, dict[str, float]]] = []
     snapshot = None  # (trainer state, run state, pending) after the last finished iteration
@@ -171,60 +157,56 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                 fh.write(json.dumps(row) + "\n")
         rows.clear()
 
-    previous = {s: signal.getsignal(s) for s in (signal.SIGTERM,)}
-    signal.signal(signal.SIGTERM, _raise_interrupt)
     status = "FAILED"
     bar = tqdm(total=config.iterations, initial=trainer.iterations_done, disable=not progress, unit="it",
                desc=f"{meta['model']} {meta['setting']}", dynamic_ncols=True)
     last: dict[str, float] = {}
-    try:
-        if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
-            ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
-        while trainer.iterations_done < config.iterations:
-            it = trainer.iterations_done
-            last = trainer.iteration()
-            done = trainer.iterations_done
-            if done % config.validate_every == 0 or done == config.iterations:
-                last.update(trainer.validate())
-                if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
-                    state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
-                    ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
-                    ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()},
-                                 out / ck.META)
-            state["history"].append({"iteration": it, **last})
-            pending.append((it, last))
-            if "val/score_mean" in last:
-                write_checkpoint(trainer.state_dict(), state, pending)
-                snapshot = None
-            else:
-                snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
-            bar.update(1)
-            bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
-                            val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
-        status = "FINISHED"
-        _finish(out, meta, state, tracker)
-    except (KeyboardInterrupt, _Interrupted):
-        status = "KILLED"
-        if snapshot is not None:  # keep every finished iteration
-            write_checkpoint(*snapshot)
-        raise KeyboardInterrupt from None
-    finally:
-        bar.close()
-        signal.signal(signal.SIGTERM, previous[signal.SIGTERM])
-        if tracker is not None:
-            tracker.end(status)
+    with interrupt_on_sigterm():  # SIGTERM saves the last finished iteration too, as Ctrl-C does
+        try:
+            if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
+                ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
+            while trainer.iterations_done < config.iterations:
+                it = trainer.iterations_done
+                last = trainer.iteration()
+                done = trainer.iterations_done
+                if done % config.validate_every == 0 or done == config.iterations:
+                    last.update(trainer.validate())
+                    if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
+                        state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
+                        ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
+                        ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()},
+                                     out / ck.META)
+                state["history"].append({"iteration": it, **last})
+                pending.append((it, last))
+                if "val/score_mean" in last:
+                    write_checkpoint(trainer.state_dict(), state, pending)
+                    snapshot = None
+                else:
+                    snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
+                bar.update(1)
+                bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
+                                val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
+            status = "FINISHED"
+            _finish(out, meta, state, tracker)
+        except KeyboardInterrupt:
+            status = "KILLED"
+            if snapshot is not None:  # keep every finished iteration
+                write_checkpoint(*snapshot)
+            raise KeyboardInterrupt from None
+        finally:
+            bar.close()
+            if tracker is not None:
+                tracker.end(status)
     return TrainResult(out, trainer.iterations_done, state["best"] or {}, last, state["run_id"])
 
 
 def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
-    from aehrl_core.evaluate.plots import training_curve
-
     curve = training_curve(state["history"], out / "curve.png", title=f"{meta['model']} on {meta['setting']}")
     if tracker is not None:
         from aehrl_core.train import pyfunc  # mlflow, imported only when tracking
 
         if (out / ck.WEIGHTS).exists():
-            pyfunc.log_model(tracker.client, tracker.run_id, out)  # model/: an MLflow pyfunc model
+            pyfunc.log_model(tracker, out)  # model/: an MLflow pyfunc model
         if (out / "metrics.jsonl").exists():
             tracker.log_artifact(out / "metrics.jsonl")
         tracker.log_artifact(curve)
