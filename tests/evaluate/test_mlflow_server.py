@@ -79,8 +79,8 @@ def _servers_on(port: int) -> list[int]:
 
 
 @pytest.mark.slow
-def test_training_and_evaluation_runs_through_a_server(tmp_path):
-    proc, url = start_server("sqlite:///" + str(tmp_path / "mlflow.db"), artifacts=tmp_path / "artifacts",
+def test_training_and_evaluation_runs_through_a_server(tmp_path, mlflow_store):
+    proc, url = start_server(mlflow_store(), artifacts=tmp_path / "artifacts",
                              log=tmp_path / "server.log")
     try:
         assert url.startswith("http://127.0.0.1:")
@@ -156,11 +156,11 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path):
     assert not answers(url)
 
 
-def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_path):
+def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_path, mlflow_store):
     port = free_port()
     url = f"http://127.0.0.1:{port}"
     ui = subprocess.Popen([sys.executable, "-m", "aehrl_core.cli", "ui", "--port", str(port),
-                           "--tracking-uri", "sqlite:///" + str(tmp_path / "ui.db")], cwd=tmp_path,
+                           "--tracking-uri", mlflow_store()], cwd=tmp_path,
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         line = ui.stdout.readline()  # printed once the server answers (or an error, and the ui exits)

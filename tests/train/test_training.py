@@ -82,20 +82,20 @@ def test_tampered_checkpoint_fails_safely(tmp_path, monkeypatch):
     assert not marker.exists()
 
 
-@pytest.mark.slow  # ~46 s on the 2-core machine
-def test_train_refuses_bad_input_and_overwriting(tmp_path):
-    assert_one_line_error(run_cli("train", "aehrl4", "--set", "lr=-1", "--out", tmp_path / "x", "--no-tracking"),
-                          "--set", "lr")
-    assert_one_line_error(run_cli("train", "aehrl4", "--set", "lrr=1", "--out", tmp_path / "x", "--no-tracking"),
-                          "lrr", "unknown key")
-    assert_one_line_error(run_cli("train", "aehrl9", "--out", tmp_path / "x", "--no-tracking"), "no such file")
-    assert_one_line_error(run_cli("train", "aehrl4", "--tracking-uri", str(tmp_path / "mlruns"), "--out",
-                                  tmp_path / "x"), "file store is not supported")
+def test_train_refuses_bad_input_and_overwriting(tmp_path, capsys, one_torch_thread):
+    # in process: what the aehrl command runs, without paying torch's import five times
+    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lr=-1", "--out", tmp_path / "x",
+                                   "--no-tracking"), "--set", "lr")
+    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lrr=1", "--out", tmp_path / "x",
+                                   "--no-tracking"), "lrr", "unknown key")
+    assert_one_line_error(run_main(capsys, "train", "aehrl9", "--out", tmp_path / "x", "--no-tracking"), "no such file")
+    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--tracking-uri", str(tmp_path / "mlruns"), "--out",
+                                   tmp_path / "x"), "file store is not supported")
     assert not (tmp_path / "x").exists()
     done = ae.train_model("hrl2", "setting_a", iterations=2, out=tmp_path / "done", tracking=False, overrides=TINY,
                           progress=False)
     before = (done.out / "model.pt").read_bytes()
-    assert_one_line_error(run_cli("train", "hrl2", "--out", done.out, "--no-tracking"), "--resume")
+    assert_one_line_error(run_main(capsys, "train", "hrl2", "--out", done.out, "--no-tracking"), "--resume")
     assert (done.out / "model.pt").read_bytes() == before
     with pytest.raises(ConfigError):
         ae.train_model("aehrl4", overrides={"samples_per_context": 1}, tracking=False, out=tmp_path / "y")
