@@ -11,6 +11,7 @@ import json
 import pytest
 
 from aehrl_core import demo
+from aehrl_core.evaluate import logging as evaluation_logging
 from aehrl_core.evaluate import runner
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
@@ -50,6 +51,9 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)  # the demo's default: sqlite:///mlflow.db here
     uri = mlflow_store(tmp_path)
     out = tmp_path / "demo"
+    # each evaluation run's own timeline and map (21 figures, most of the demo's time here) are checked by
+    # tests/evaluate/test_mlflow_server.py; the demo's pictures below are still drawn
+    monkeypatch.setattr(evaluation_logging, "_pictures", lambda *args: [])
     plan_baseline = runner._run_baseline
 
     def ctrl_c_in_local_search(scenario, name, index, seed, budget):
