@@ -33,7 +33,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                        epilog="examples:\n  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
                               "  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json "
                               "--augment 8 --samples 4 --polish 1000")
-    p.add_argument("checkpoint", metavar="CHECKPOINT", help="a directory written by aehrl train")
+    p.add_argument("checkpoint", metavar="CHECKPOINT",
+                   help="a directory written by aehrl train, or an MLflow model URI (runs:/<run id>/model)")
     p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
     p.add_argument("--out", metavar="PLAN", help="write the plan here (.json or .yaml); default: stdout")
     p.add_argument("--augment", type=int, default=1, metavar="K",
@@ -46,6 +47,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="then local search from the best plan for CALLS simulations; 0 = none")
     p.add_argument("--seed", type=int, default=0, help="seed of sampling, permutations and polish")
     p.add_argument("--scenario", help="scenario to score samples with (default: the checkpoint's)")
+    p.add_argument("--tracking-uri", help="MLflow store of a runs:/ or models:/ CHECKPOINT "
+                                          "(default: $MLFLOW_TRACKING_URI, else sqlite:///mlflow.db here)")
     p.set_defaults(handler=cmd_assign)
 
 
@@ -80,7 +83,7 @@ def cmd_assign(args: argparse.Namespace) -> int:
             raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
     if args.out:
         writable(args.out)
-    policy = ae.load_policy(args.checkpoint, scenario=args.scenario)
+    policy = ae.load_policy(args.checkpoint, scenario=args.scenario, tracking_uri=args.tracking_uri)
     plan = policy.assign(args.context, samples=args.samples, seed=args.seed, augment=args.augment,
                          polish=args.polish, symmetries=not args.no_symmetries)
     return write_plan(plan, args.out, policy.name)

@@ -71,3 +71,11 @@ def test_a_bad_run_id_is_one_line(logged, capsys, monkeypatch):
     monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
     assert_one_line_error(run_main(capsys, "assign", "runs:/0123456789abcdef/model", CONTEXTS[0]),
                           "runs:/0123456789abcdef/model")
+
+
+def test_aehrl_assign_takes_a_runs_uri_and_its_store(logged, capsys, tmp_path):
+    uri, result = logged
+    out = tmp_path / "plan.json"
+    assert run_main(capsys, "assign", f"runs:/{result.run_id}/model", str(CONTEXTS[0]), "--tracking-uri", uri,
+                    "--out", str(out)).returncode == 0
+    assert ae.load_plan(out, ae.load_context(CONTEXTS[0]))[0] == ae.load_policy(result.out).assign(CONTEXTS[0])
