@@ -14,6 +14,7 @@ import subprocess
 
 import pytest
 import yaml
+from pydantic import BaseModel
 
 from aehrl_core.config.hierarchy import HierarchyConfig, OptionConfig, load_hierarchy
 from aehrl_core.config.loader import parse_text
@@ -283,7 +284,8 @@ def test_the_guide_states_every_parameter_with_the_default_the_code_has(plugins)
     for name, config in built_in_configs(plugins):
         for param, field in (config.model_fields.items() if config else ()):
             assert param in documented, (name, param)
-            assert documented[param] == field.default, (name, param, documented[param], field.default)
+            default = field.default.model_dump() if isinstance(field.default, BaseModel) else field.default
+            assert documented[param] == default, (name, param, documented[param], default)
 
 
 def test_exponent_floats_in_yaml_are_numbers(plugins):
