@@ -57,7 +57,7 @@ class Imitation:
         seeds = self.rng.integers(0, 2**31, len(keys)).tolist()
         jobs = [(k, cfg.teacher, cfg.budget, s) for k, s in zip(keys, seeds)]
         taught = trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
-        teacher_rows = np.array([job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])])
+        teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
         self.indices += [k[2] for k in keys]
         for choice in taught:
             for f, a in choice.items():
@@ -68,8 +68,8 @@ class Imitation:
         policy.eval()
         with torch.no_grad():
             roll = policy(batch, generator=trainer.generator)
-        own = np.array([job[0] for job in trainer.scorer.score(
-            [Job(k, [c]) for k, c in zip(keys, policy.choices(roll.actions))])])
+        own = [job[0] for job in trainer.scorer.score(
+            [Job(k, [c]) for k, c in zip(keys, policy.choices(roll.actions))])]
         t2 = time.perf_counter()
         policy.train()
         nll = 0.0
@@ -88,8 +88,9 @@ class Imitation:
             trainer.optimizer.step()
             nll += float(loss.detach()) / cfg.steps
         t3 = time.perf_counter()
-        return {"train/score_mean": float(own[:, 0].mean()), "train/makespan_mean": float(own[:, 1].mean()),
-                "imitation/teacher_score_mean": float(teacher_rows[:, 0].mean()),
+        return {"train/score_mean": float(np.mean([r.score for r in own])),
+                "train/makespan_mean": float(np.mean([r.makespan for r in own])),
+                "imitation/teacher_score_mean": float(np.mean([r.score for r in teacher])),
                 "imitation/nll_per_poi": nll, "imitation/buffer": float(len(self.indices)),
                 "time/teacher_s": t1 - t0, "time/rollout_s": t2 - t1, "time/update_s": t3 - t2}
 

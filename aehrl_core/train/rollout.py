@@ -34,6 +34,14 @@ class Job:
     sample_seeds: list[int] | None = None  #: with ``reward: sampled``
 
 
+@dataclass(frozen=True, slots=True)
+class Scored:
+    """One plan's result from the simulator pool."""
+    score: float  #: the expected score, or a sampled one with seeds
+    makespan: float
+    total: float  #: the context's sum of points (the score's upper limit)
+
+
 _WORKER: dict = {}
 
 
@@ -66,22 +74,22 @@ def _compiled(scenario: Scenario, cache: dict, key: ContextKey) -> tuple[Context
     return hit
 
 
-def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
-    """Per job, ``(score, makespan, sum of points)`` per plan: the expected score, or a sampled one with seeds."""
+def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[list[Scored]]:
+    """Per job, one :class:`Scored` per plan: the expected score, or a sampled one with seeds."""
     out = []
     for job in jobs:
         context, compiled = _compiled(scenario, cache, job.key)
         if job.sample_seeds is None:
-            out.append([(*scenario.expected(compiled, c), compiled.total_points) for c in job.choices])
+            out.append([Scored(*scenario.expected(compiled, c), compiled.total_points) for c in job.choices])
         else:
             routes = (None,) * len(context.robots)
             results = [scenario.simulate(context, IndexedPlan(c, routes), seed=s, compiled=compiled)
                        for c, s in zip(job.choices, job.sample_seeds)]
-            out.append([(r.sampled, r.makespan, r.total_points) for r in results])
+            out.append([Scored(r.sampled, r.makespan, r.total_points) for r in results])
     return out
 
 
-def _work(jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+def _work(jobs: Sequence[Job]) -> list[list[Scored]]:
     return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
 
 
@@ -102,7 +110,7 @@ class Scorer:
             initargs = (scenario.config.type, scenario.config.model_dump(mode="json"), os.getpid())
             self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
 
-    def score(self, jobs: Sequence[Job]) -> list[list[tuple[float, float, float]]]:
+    def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
         return self.map(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
 
     def map(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> list:

@@ -76,9 +76,9 @@ class PPOTrainer:
         jobs = [Job(k, choices[n * samples:(n + 1) * samples],
                     self.sample_seeds.integers(0, 2**31, samples).tolist() if sampled else None)
                 for n, k in enumerate(keys)]
-        rows = np.array([r for job in self.scorer.score(jobs) for r in job])  # (M, 3)
-        score, makespan, total = rows[:, 0], rows[:, 1], rows[:, 2]
-        reward = score if self.config.reward == "expected" else score / total
+        scored = [r for job in self.scorer.score(jobs) for r in job]
+        score, makespan = np.array([r.score for r in scored]), np.array([r.makespan for r in scored])
+        reward = score if self.config.reward == "expected" else score / np.array([r.total for r in scored])
         return reward, score, makespan
 
     def iteration(self) -> dict[str, float]:
@@ -192,10 +192,11 @@ class PPOTrainer:
         with torch.no_grad():
             out = self.policy(batch, greedy=True, return_attention=True)
         jobs = [Job(k, [c]) for k, c in zip(keys, self.policy.choices(out.actions))]
-        rows = np.array([job[0] for job in self.scorer.score(jobs)])
-        metrics = {"val/score_mean": float(rows[:, 0].mean()),
-                   "val/normalised_mean": float((rows[:, 0] / rows[:, 2]).mean()),
-                   "val/makespan_mean": float(rows[:, 1].mean())}
+        scored = [job[0] for job in self.scorer.score(jobs)]
+        score = np.array([r.score for r in scored])
+        metrics = {"val/score_mean": float(score.mean()),
+                   "val/normalised_mean": float((score / np.array([r.total for r in scored])).mean()),
+                   "val/makespan_mean": float(np.mean([r.makespan for r in scored]))}
         for option, maps in (out.attention or {}).items():
             metrics[f"val/attention_entropy/{option}"] = attention_entropy(maps)
         return metrics
