@@ -121,7 +121,7 @@ def map_back(scenario: Scenario, choice: dict[str, np.ndarray], transform: Trans
     out = {}
     for field in scenario.decision_fields:
         values = np.asarray(choice[field.name])
-        shift = 1 if field.token else 0
+        shift = field.offset
         entity = order[field.candidates]
         mapped = np.where(values < shift, values, entity[np.maximum(values - shift, 0)] + shift)
         back = np.empty_like(mapped)

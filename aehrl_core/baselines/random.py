@@ -14,7 +14,7 @@ def random_choice(scenario: Scenario, context: Context, rng: np.random.Generator
     j = len(context.tasks)
     out = {}
     for f in scenario.decision_fields:
-        n = len(getattr(context, f.candidates)) + (1 if f.token else 0)
+        n = len(getattr(context, f.candidates)) + f.offset
         out[f.name] = rng.integers(0, n, size=j)
     return out
 

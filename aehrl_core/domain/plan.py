@@ -69,11 +69,10 @@ def check_plan(plan: Plan, context: Context, fields: Sequence[DecisionField],
         where[t] = n
         for f in fields:
             value = getattr(entry, f.name)
-            offset = 1 if f.token else 0
             if f.token and value == f.token:
                 choice[f.name][t] = 0
             elif value in lookup[f.candidates]:
-                choice[f.name][t] = lookup[f.candidates][value] + offset
+                choice[f.name][t] = lookup[f.candidates][value] + f.offset
             else:
                 allowed = f"'{f.token}' or " if f.token else ""
                 raise doc.error(("assignments", n, f.name),

@@ -1,7 +1,7 @@
 """Candidate tokens of a decision field: the learned token (auto/onboard) and the entities' rows.
 
 Index convention of :class:`aehrl_core.domain.plan.IndexedPlan`: the token, when the field has
-one, is candidate 0; entity ``e`` is ``e + 1`` (``e`` without a token).
+one, is candidate 0; entity ``e`` is ``e + field.offset`` (:attr:`DecisionField.offset`).
 """
 
 from __future__ import annotations
@@ -36,6 +36,5 @@ def gather_rows(candidates: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
 
 def entity_onehot(field: DecisionField, index: torch.Tensor, n_entities: int) -> torch.Tensor:
     """Which entity each task's decision names (the token names none). Shapes: (B, j) -> (B, j, n)."""
-    offset = 1 if field.token else 0
-    onehot = torch.nn.functional.one_hot(index, n_entities + offset).to(torch.float32)
-    return onehot[..., offset:]
+    onehot = torch.nn.functional.one_hot(index, n_entities + field.offset).to(torch.float32)
+    return onehot[..., field.offset:]

@@ -225,7 +225,7 @@ class GRUPolicy(nn.Module):
 
     def _loads_of(self, f: DecisionField, jobs, window: float):
         return {"time": self.config.time_loads, "job": jobs.get(f.name), "window_s": window,
-                "offset": 1 if f.token else 0}
+                "offset": f.offset}
 
     def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, window) -> DecodeOut:
         b, j, d = c_ts.shape

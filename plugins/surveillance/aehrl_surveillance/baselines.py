@@ -22,6 +22,7 @@ import numpy as np
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
+from aehrl_surveillance.scenario import CAPTURE, DETECT, NAV
 from aehrl_surveillance.simulator import CompiledContext
 
 FIELDS = ("robot", "nav", "capture", "detect")
@@ -139,7 +140,7 @@ def _pace_legs(team: Team, r: int, tasks: list[int], target: float, driver: int,
     share = min(1.0, (target - alone) / (driven - alone))
     for n, t in enumerate(route):
         if math.floor((n + 1) * share) > math.floor(n * share):
-            nav[t] = driver + 1
+            nav[t] = driver + NAV.offset
 
 
 def greedy_choice(team: Team, pace: float, *, shared: bool = False, capture_by_classifier: bool = False,
@@ -191,7 +192,7 @@ def greedy_choice(team: Team, pace: float, *, shared: bool = False, capture_by_c
     for n, (r, target) in enumerate(targets.items()):
         driver = drivers[n % len(drivers)] if drivers else -1
         _pace_legs(team, r, [t for t in tasks if robot[t] == r], target, driver, nav)
-    return {"robot": robot, "nav": nav, "capture": capture + 1, "detect": detect + 1}
+    return {"robot": robot, "nav": nav, "capture": capture + CAPTURE.offset, "detect": detect + DETECT.offset}
 
 
 def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = None) -> Plan:
@@ -240,9 +241,10 @@ def pattern_choice(team: Team, robots: int, capture: str, nav: str, classifiers:
     if len(fleet) < robots:
         return None
     choice = {"robot": np.zeros(j, dtype=np.int64), "nav": np.zeros(j, dtype=np.int64),
-              "capture": np.full(j, capturer + 1, dtype=np.int64), "detect": np.full(j, expert + 1)}
+              "capture": np.full(j, capturer + CAPTURE.offset, dtype=np.int64),
+              "detect": np.full(j, expert + DETECT.offset)}
     if classifiers == 2:
-        choice["detect"][np.arange(j) % 3 == 2] = second + 1
+        choice["detect"][np.arange(j) % 3 == 2] = second + DETECT.offset
     for t, r in team.sectors(list(range(j)), fleet).items():
         choice["robot"][t] = r
     busy = {expert, second} if classifiers == 2 else {expert}
@@ -252,11 +254,11 @@ def pattern_choice(team: Team, robots: int, capture: str, nav: str, classifiers:
         if not drivers:
             return None
         for n, r in enumerate(fleet):
-            choice["nav"][choice["robot"] == r] = drivers[n % len(drivers)] + 1
+            choice["nav"][choice["robot"] == r] = drivers[n % len(drivers)] + NAV.offset
     elif nav == "one":
         if not others:
             return None
-        choice["nav"][:] = others[0] + 1
+        choice["nav"][:] = others[0] + NAV.offset
     return choice
 
 
@@ -302,7 +304,7 @@ def _propose(cur: list[np.ndarray], team: Team, rng: np.random.Generator,
              moves: tuple[float, ...]) -> tuple[int, np.ndarray, np.ndarray]:
     """A random small change: ``(field, task indices, their new values)``."""
     j = team.j
-    size = (team.i, team.k + 1, team.k + 1, team.k + 1)
+    size = (team.i, team.k + NAV.offset, team.k + CAPTURE.offset, team.k + DETECT.offset)
     f = int(rng.integers(4))
     move = int(np.searchsorted(np.cumsum(moves), rng.random() * sum(moves), side="right"))
     if move == 0:

@@ -136,7 +136,7 @@ class HierarchicalSurveillanceEnv(gymnasium.Env):
         config = self.scenario.config
         self.sizes = {"humans": int(config.humans), "robots": int(config.robots), "tasks": int(config.tasks)}
         j = self.sizes["tasks"]
-        self.n_candidates = np.array([self.sizes[f.candidates] + (1 if f.token else 0) for f in self.decision_fields],
+        self.n_candidates = np.array([self.sizes[f.candidates] + f.offset for f in self.decision_fields],
                                      dtype=np.int64)
         self.max_candidates = int(self.n_candidates.max())
         n_fields = len(self.fields)

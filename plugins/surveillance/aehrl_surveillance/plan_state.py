@@ -28,6 +28,9 @@ from aehrl_core.domain.robots import QUALITIES, RobotType
 from aehrl_core.models.plan_state import PlanState, window_overlap
 from aehrl_surveillance.human import WINDOW_S
 from aehrl_surveillance.robots import CAPTURE_S, DIFFICULTY_INDEX, P_RC, T_BAR
+from aehrl_surveillance.scenario import FIELDS
+
+OFFSET = {f.name: f.offset for f in FIELDS}  #: a field's index of human 0 (the token takes 0)
 
 HOUR = 3600.0
 TASK_DIM = 12  #: robot known, route position, leg, arrival, image ready, nav known, co-driven, capture known,
@@ -109,7 +112,7 @@ def plan_state(inputs: dict[str, torch.Tensor], decisions: dict[str, torch.Tenso
     p_rc_table = torch.tensor(P_RC, dtype=dtype, device=device)
 
     def human_of(field: str) -> torch.Tensor | None:  # (B, j) human index, -1 for the token
-        return decisions[field] - 1 if field in decisions else None
+        return decisions[field] - OFFSET[field] if field in decisions else None
 
     nav, capture, detect = human_of("nav"), human_of("capture"), human_of("detect")
     robot = decisions.get("robot")
@@ -173,7 +176,7 @@ def plan_state(inputs: dict[str, torch.Tensor], decisions: dict[str, torch.Tenso
     # the job each human field would create at each task: (start, seconds)
     jobs = {"nav": (arrive - leg_s, leg_s), "capture": (arrive, torch.full_like(arrive, CAPTURE_S)),
             "detect": (ready, t_bar)}
-    named = {f: (jobs[f], decisions[f] - 1) for f in jobs if f in decisions}
+    named = {f: (jobs[f], decisions[f] - OFFSET[f]) for f in jobs if f in decisions}
     private = {"routes": (robot, position, leg)} if robot is not None else {}
     return PlanState(tasks=tasks, humans=_humans(named, k, j, xy), robots=robots, jobs=jobs, ready=ready,
                      window_s=WINDOW_S, private=private)

@@ -31,12 +31,11 @@ from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
                                           expected_score, kinematic_legs, run_events)
 
-FIELDS = (
-    DecisionField("robot", "robots"),
-    DecisionField("nav", "humans", "auto"),
-    DecisionField("capture", "humans", "auto"),
-    DecisionField("detect", "humans", "onboard"),
-)
+ROBOT = DecisionField("robot", "robots")
+NAV = DecisionField("nav", "humans", "auto")
+CAPTURE = DecisionField("capture", "humans", "auto")
+DETECT = DecisionField("detect", "humans", "onboard")
+FIELDS = (ROBOT, NAV, CAPTURE, DETECT)
 Fidelity = Literal["kinematic", "physics"]
 
 
@@ -182,9 +181,9 @@ class SurveillanceScenario:
             record: bool = False) -> tuple[Outcome, list[list[int]]]:
         """Simulate index arrays (the :class:`IndexedPlan` convention); the fast path training uses."""
         robot = np.asarray(choice["robot"]).tolist()
-        nav = (np.asarray(choice["nav"]) - 1).tolist()
-        capture = (np.asarray(choice["capture"]) - 1).tolist()
-        detect = (np.asarray(choice["detect"]) - 1).tolist()
+        nav = (np.asarray(choice["nav"]) - NAV.offset).tolist()  # the simulator's convention: -1 for the token
+        capture = (np.asarray(choice["capture"]) - CAPTURE.offset).tolist()
+        detect = (np.asarray(choice["detect"]) - DETECT.offset).tolist()
         order = self.routes_for(compiled, robot, routes)
         legs = self.legs(compiled, order, nav, fidelity or self.config.fidelity)
         record = record or self.config.deadline_s is not None
