@@ -22,7 +22,7 @@ import torch
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
-from aehrl_core.train.baselines import shared_advantages, value_advantages
+from aehrl_core.train.advantages import shared_advantages, value_advantages
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.imitation import Imitation
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss

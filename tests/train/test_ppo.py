@@ -5,7 +5,7 @@ import math
 import pytest
 import torch
 
-from aehrl_core.train.baselines import shared_advantages, value_advantages
+from aehrl_core.train.advantages import shared_advantages, value_advantages
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 
 
