@@ -16,11 +16,10 @@ import pytest
 from aehrl_core.config.sweep import load_sweep, plan_cells
 from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.train import checkpoint as ck
-from helpers import AEHRL, ROOT, assert_one_line_error, run_cli
+from helpers import AEHRL, ROOT, assert_one_line_error, run_cli, with_gate_plugin
 
 SMOKE = ROOT / "experiments" / "smoke.yaml"
 DATA = ROOT / "tests" / "data" / "sweep"
-GATE_PLUGIN = ROOT / "tests" / "data" / "plugins" / "gate"
 
 
 # --- the sweep file ------------------------------------------------------------------------------------
@@ -117,18 +116,8 @@ def test_compare_pools_seeds_of_one_model(tmp_path):
 
 # --- on Ray ----------------------------------------------------------------------------------------------
 
-@pytest.fixture(scope="module")
-def empty_store(tmp_path_factory):
-    """An empty MLflow SQLite store, its schema made once (MLflow's migrations take ~20 s here)."""
-    from mlflow.tracking import MlflowClient
-
-    path = tmp_path_factory.mktemp("store") / "mlflow.db"
-    MlflowClient(f"sqlite:///{path}").search_experiments()
-    return path
-
-
-def _store(empty_store, folder: Path) -> str:
-    shutil.copy(empty_store, folder / "mlflow.db")
+def _store(_migrated_store, folder: Path) -> str:
+    shutil.copy(_migrated_store, folder / "mlflow.db")
     return f"sqlite:///{folder / 'mlflow.db'}"
 
 
@@ -148,17 +137,12 @@ def _steps(uri, run_id, key="train/score_mean"):
     return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))
 
 
-def _with_gate_plugin() -> str:
-    """``PYTHONPATH`` with the gated test trainer (tests/data/plugins/gate) on it."""
-    return os.pathsep.join(filter(None, [str(GATE_PLUGIN), os.environ.get("PYTHONPATH")]))
-
-
 @pytest.fixture(scope="module")
 def local_ray():
     import ray
 
     previous = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = _with_gate_plugin()  # Ray's workers inherit it: the gated trainer is theirs too
+    os.environ["PYTHONPATH"] = with_gate_plugin()  # Ray's workers inherit it: the gated trainer is theirs too
     try:
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     finally:
@@ -182,18 +166,16 @@ def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
     return out
 
 
-def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, empty_store, request,
-                                                                               monkeypatch):
-    from aehrl_core.plugins import default_plugins
+def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, mlflow_store, request):
     from aehrl_core.sweep import sweep
 
-    uri = _store(empty_store, tmp_path)
+    uri = mlflow_store()
     out = tmp_path / "sweeps" / "kill"
     short, long = out / "cells" / "hrl2-setting_a-s0", out / "cells" / "atrl-setting_a-s0"
     gate = tmp_path / "gate"  # the long cell stops after iteration 4 until gate/open exists (never, here)
     gate.mkdir()
     args = [*AEHRL, "sweep", str(DATA / "kill.yaml"), "--tracking-uri", uri, "--max-concurrent", "2"]
-    env = {**os.environ, "MPLBACKEND": "Agg", "AEHRL_TEST_GATE": str(gate), "PYTHONPATH": _with_gate_plugin()}
+    env = {**os.environ, "MPLBACKEND": "Agg", "AEHRL_TEST_GATE": str(gate), "PYTHONPATH": with_gate_plugin()}
     driver = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 240
     while time.time() < deadline:  # one cell finished, the other waits at its gate after 2 checkpoints
@@ -220,15 +202,15 @@ def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(t
     interrupted_run = ck.load_meta(long / "model")["tracking"]["run_id"]
     assert _steps(uri, interrupted_run) == list(range(4))  # logged up to its last checkpoint, no further
 
+    short_report = (out / "reports" / "setting_a" / f"{short.name}.json").read_bytes()
     (gate / "open").touch()
-    monkeypatch.syspath_prepend(str(GATE_PLUGIN))  # this process validates the sweep: it needs the trainer
-    default_plugins.cache_clear()
-    request.addfinalizer(default_plugins.cache_clear)
+    request.getfixturevalue("gated_trainer")  # this process validates the sweep: it needs the trainer
     request.getfixturevalue("local_ray")  # re-run the same sweep, store and folder (here, on the tests' Ray)
     rerun = sweep(DATA / "kill.yaml", tracking_uri=uri, out=out, progress=False)
     assert not rerun.failed
     summary = json.loads((out / "sweep.json").read_text())["cells"]
     assert summary[short.name]["status"] == "done before" and summary[long.name]["status"] == "finished"
+    assert (out / "reports" / "setting_a" / f"{short.name}.json").read_bytes() == short_report  # its numbers kept
     assert {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")
             if r.data.tags["aehrl.cell"] == short.name} == finished  # not evaluated again
     trains = _runs(uri, "kill", "train")
@@ -238,19 +220,19 @@ def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(t
     assert by_cell[short.name].info.run_id == trained[short.name]
     assert by_cell[long.name].info.run_id == interrupted_run  # resumed from its checkpoint, the same run
     assert all(r.info.status == "FINISHED" for r in trains)
-    assert _steps(uri, interrupted_run) == list(range(30))  # every iteration logged exactly once
+    assert _steps(uri, interrupted_run) == list(range(6))  # every iteration logged exactly once
     report = (out / "compare" / "setting_a" / "comparison.md").read_text()
     assert "| HRL2 | 1 |" in report and "| AtRL | 1 |" in report
 
 
 @pytest.fixture(scope="module")
-def served_store(empty_store, tmp_path_factory):
+def served_store(_migrated_store, tmp_path_factory):
     """``(sqlite URI, server URL)``: one SQLite store behind one tracking server, as a sweep sets it up,
     shared by the in-process sweeps (each sweep starting its own costs ~20 s here; the kill test does)."""
     from aehrl_core.tracking import Tracker, start_server, stop_server
 
     folder = tmp_path_factory.mktemp("served")
-    uri = _store(empty_store, folder)
+    uri = _store(_migrated_store, folder)
     Tracker(uri)  # the experiment, made by a direct client as the sweep does
     server, url = start_server(uri, log=folder / "server.log")
     yield uri, url

@@ -4,7 +4,7 @@ name: kill
 grid:
   hierarchies:
     - {hierarchy: gated/hrl2.yaml, iterations: 2}
-    - {hierarchy: gated/atrl.yaml, iterations: 30}
+    - {hierarchy: gated/atrl.yaml, iterations: 6}
   scenarios: [setting_a]
   seeds: [0]
 trainer: {type: gated, gate_at: 4, batch_contexts: 4, samples_per_context: 2, minibatch: 8, epochs: 1,
