@@ -15,6 +15,7 @@ from evaluate.test_mlflow_server import TINY
 
 import aehrl_core as ae
 from aehrl_core import tracking
+from aehrl_core.evaluate import logging as evaluation_logging
 from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.tracking import (
     EXPERIMENT_KIND,
@@ -32,17 +33,19 @@ from aehrl_core.tracking import (
 
 
 @pytest.mark.slow
-def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path, monkeypatch):
+def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path, monkeypatch, mlflow_store):
     from mlflow.tracking import MlflowClient
 
-    proc, url = start_server("sqlite:///" + str(tmp_path / "mlflow.db"), artifacts=tmp_path / "artifacts",
+    proc, url = start_server(mlflow_store(), artifacts=tmp_path / "artifacts",
                              log=tmp_path / "server.log")
     try:
         trained = {name: ae.train_model(name, "setting_a", iterations=1, out=tmp_path / name, tracking=True,
                                         tracking_uri=url, progress=False, overrides=TINY)
                    for name in ("aehrl4", "atrl")}
-        # as `aehrl evaluate` would (in process: a subprocess doubles the test's time with its imports)
+        # as `aehrl evaluate` would (in process: a subprocess doubles the test's time with its imports); each
+        # run's pictures (ten figures, most of the time here) are checked by test_mlflow_server.py
         monkeypatch.setattr(sys, "argv", ["/venv/bin/aehrl", "evaluate", "..."])
+        monkeypatch.setattr(evaluation_logging, "_pictures", lambda *args: [])
         report = evaluate([str(tmp_path / "aehrl4"), str(tmp_path / "atrl"), "random", "greedy"], "setting_a",
                           episodes=3, out=tmp_path / "eval.json", tracking_uri=url, progress=False, workers=0)
         monkeypatch.undo()
@@ -77,10 +80,10 @@ def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path, mon
         stop_server(proc)
 
 
-def test_an_experiment_from_before_the_kind_tag_gets_it(tmp_path):
+def test_an_experiment_from_before_the_kind_tag_gets_it(tmp_path, mlflow_store):
     from mlflow.tracking import MlflowClient
 
-    uri = "sqlite:///" + str(tmp_path / "old.db")
+    uri = mlflow_store()
     MlflowClient(tracking_uri=uri).create_experiment("aehrl", artifact_location=str(tmp_path / "mlruns"))
     tracker = tracking.Tracker(uri)
     assert tracker.client.get_experiment(tracker.experiment_id).tags[TAG_EXPERIMENT_KIND] == EXPERIMENT_KIND
