@@ -172,63 +172,96 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
     contenders = resolve_contenders(specs, scenario.plugins, samples=samples)
     out = Path(out) if out else Path("evaluations") / f"{scenario.name}-seed{seed}-n{episodes}.json"
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
-    results = []
-    pool = None
-    try:
-        for contender in contenders:
-            parts = _parts_file(out, contender, scenario, seed)
-            rows: dict[int, dict[str, float]] = {}
-            if parts.exists():
-                for line in parts.read_text().splitlines():
-                    if line.strip():
-                        row = json.loads(line)
-                        rows[row.pop("index")] = row
-            todo = [n for n in range(episodes) if n not in rows]
-            parts.parent.mkdir(parents=True, exist_ok=True)
-            bar = tqdm(total=episodes, initial=episodes - len(todo), desc=f"{contender.label:>18}", unit="ctx",
-                       disable=not progress, dynamic_ncols=True)
-            with open(parts, "a", encoding="utf-8") as fh:
-                if contender.kind == "learned":
-                    stream = _learned_rows(contender, scenario, seed, todo)
-                elif workers > 0 and len(todo) > 4 and contender.source not in ("random",):
-                    if pool is None:
-                        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
-                                                   initializer=_worker_init,
-                                                   initargs=(scenario.config.type, scenario.config.model_dump(mode="json")))
-                    stream = pool.map(_baseline_job, [(contender.source, n, seed, contender.budget) for n in todo])
-                else:
-                    stream = ((n, _run_baseline(scenario, contender.source, n, seed, contender.budget)) for n in todo)
-                for n, row in stream:
-                    rows[n] = row
-                    fh.write(json.dumps({"index": n, **row}) + "\n")
-                    fh.flush()
-                    bar.update(1)
-            bar.close()
-            per_context = {m: [rows[n][m] for n in range(episodes)] for m in METRICS}
-            bounds = [rows[n].get("bound") for n in range(episodes)]  # none: no hook, or parts from before it
-            if all(b is not None for b in bounds):
-                per_context["bound"] = bounds
-            results.append(ContenderResult(contender, summarise(per_context), per_context))
-    finally:
-        if pool is not None:
-            pool.shutdown(cancel_futures=True)
-    report = {"format": FORMAT, "setting": scenario.name, "scenario": scenario.config.model_dump(mode="json"),
-              "seed": seed, "episodes": episodes, "machine": machine(),
-              "contenders": [{**asdict(r.contender), "summary": r.summary, "per_context": r.per_context}
-                             for r in results]}
-
+    with _BaselinePool(scenario, workers) as pool:
+        results = [_evaluate_contender(c, scenario, seed, episodes, out, pool, progress) for c in contenders]
+    report = _report(scenario, seed, episodes, results)
     dump_data(report, out)
     if tracking:
         log_evaluation(report, out, scenario, tracking_uri)
+    _remove_parts(out, results, scenario, seed)
+    report["path"] = str(out)
+    return report
+
+
+class _BaselinePool:
+    """Spawned workers for the baselines' plans, started at the first contender that uses them."""
+
+    def __init__(self, scenario: Scenario, workers: int) -> None:
+        self.scenario, self.workers = scenario, workers
+        self.pool: ProcessPoolExecutor | None = None
+
+    def rows(self, contender: Contender, seed: int, todo: list[int]):
+        """Yield ``(index, row)`` for a baseline: in the workers where that pays, else in this process."""
+        if self.workers > 0 and len(todo) > 4 and contender.source not in ("random",):
+            if self.pool is None:
+                config = self.scenario.config
+                self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                                initializer=_worker_init,
+                                                initargs=(config.type, config.model_dump(mode="json")))
+            return self.pool.map(_baseline_job, [(contender.source, n, seed, contender.budget) for n in todo])
+        return ((n, _run_baseline(self.scenario, contender.source, n, seed, contender.budget)) for n in todo)
+
+    def __enter__(self) -> _BaselinePool:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.pool is not None:
+            self.pool.shutdown(cancel_futures=True)
+
+
+def _read_parts(parts: Path) -> dict[int, dict[str, float]]:
+    """The rows of the contexts an earlier, interrupted evaluation finished, by context index."""
+    rows: dict[int, dict[str, float]] = {}
+    if parts.exists():
+        for line in parts.read_text().splitlines():
+            if line.strip():
+                row = json.loads(line)
+                rows[row.pop("index")] = row
+    return rows
+
+
+def _evaluate_contender(contender: Contender, scenario: Scenario, seed: int, episodes: int, out: Path,
+                        pool: _BaselinePool, progress: bool) -> ContenderResult:
+    """One contender on every context: the finished ones read back, the rest planned, each appended as it comes."""
+    parts = _parts_file(out, contender, scenario, seed)
+    rows = _read_parts(parts)
+    todo = [n for n in range(episodes) if n not in rows]
+    parts.parent.mkdir(parents=True, exist_ok=True)
+    bar = tqdm(total=episodes, initial=episodes - len(todo), desc=f"{contender.label:>18}", unit="ctx",
+               disable=not progress, dynamic_ncols=True)
+    with open(parts, "a", encoding="utf-8") as fh:
+        if contender.kind == "learned":
+            stream = _learned_rows(contender, scenario, seed, todo)
+        else:
+            stream = pool.rows(contender, seed, todo)
+        for n, row in stream:
+            rows[n] = row
+            fh.write(json.dumps({"index": n, **row}) + "\n")
+            fh.flush()
+            bar.update(1)
+    bar.close()
+    per_context = {m: [rows[n][m] for n in range(episodes)] for m in METRICS}
+    bounds = [rows[n].get("bound") for n in range(episodes)]  # none: no hook, or parts from before it
+    if all(b is not None for b in bounds):
+        per_context["bound"] = bounds
+    return ContenderResult(contender, summarise(per_context), per_context)
+
+
+def _report(scenario: Scenario, seed: int, episodes: int, results: list[ContenderResult]) -> dict[str, Any]:
+    return {"format": FORMAT, "setting": scenario.name, "scenario": scenario.config.model_dump(mode="json"),
+            "seed": seed, "episodes": episodes, "machine": machine(),
+            "contenders": [{**asdict(r.contender), "summary": r.summary, "per_context": r.per_context}
+                           for r in results]}
+
+
+def _remove_parts(out: Path, results: list[ContenderResult], scenario: Scenario, seed: int) -> None:
+    """The finished report replaces the contenders' parts files (and their folder, once empty)."""
     for r in results:
-        parts = _parts_file(out, r.contender, scenario, seed)
-        parts.unlink(missing_ok=True)
+        _parts_file(out, r.contender, scenario, seed).unlink(missing_ok=True)
     try:
         out.with_name(out.name + ".parts").rmdir()
     except OSError:
         pass
-    report["path"] = str(out)
-    return report
 
 
 def summarise(per_context: dict[str, list[float]]) -> dict[str, float]:

@@ -89,33 +89,15 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
         overrides["iterations"] = iterations
     if resume is not None:
         out = Path(resume)
-        meta = ck.load_meta(out)
-        hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
-        scenario = rebuild_scenario(meta["scenario"], plugins)
-        seed = int(meta["seed"])
-        saved = {k: v for k, v in meta["trainer"].items() if k != "type"}
-        trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
-        if not (out / ck.STATE).is_file():
-            raise AehrlError(f"{out}: no {ck.STATE} to resume from (the run was stopped before its first checkpoint)")
+        hierarchy_cfg, scenario, seed, trainer_cls, config = _resumed(out, overrides, plugins)
     else:
-        if hierarchy is None:
-            raise AehrlError("a hierarchy is needed (a file or a name like aehrl4)")
-        hierarchy_cfg = hierarchy if isinstance(hierarchy, HierarchyConfig) else load_hierarchy(hierarchy_path(hierarchy),
-                                                                                                 plugins=plugins)
-        scenario = load_scenario(scenario)
-        trainer_cls, config = resolve_trainer(hierarchy_cfg.trainer.type, hierarchy_cfg.trainer.params, overrides,
-                                              plugins)
+        hierarchy_cfg, scenario, trainer_cls, config = _fresh(hierarchy, scenario, overrides, plugins)
         out = Path(out) if out is not None else _default_out(hierarchy_cfg, scenario, seed)
         if (out / ck.STATE).exists() or (out / ck.META).exists():
             raise AehrlError(f"{out}: holds a run already; continue it with --resume {out} or choose another --out")
-    if hierarchy_cfg.scenario != scenario.config.type:
-        raise AehrlError(f"hierarchy {hierarchy_cfg.name} is for scenario type '{hierarchy_cfg.scenario}', "
-                         f"not '{scenario.config.type}'")
-    if device.startswith("cuda") and not torch.cuda.is_available():
-        raise AehrlError(f"--device {device}: CUDA is not available on this machine")
+    _check_runnable(hierarchy_cfg, scenario, device)
     torch.set_num_threads(config.threads)
     policy = build_policy(hierarchy_cfg, scenario, plugins, seed=seed).to(device)
-    tracker = None
     with Scorer(scenario, config.workers) as scorer:
         trainer = trainer_cls(policy, scenario, config, seed=seed, scorer=scorer, device=device)
         state: dict[str, Any] = {"history": [], "best": None, "run_id": None}
@@ -124,19 +106,58 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
             trainer.load_state_dict(saved["trainer"])
             state = json.loads(saved["run"])
         meta = _meta(hierarchy_cfg, scenario, config, seed)
-        if tracking:
-            tracker = Tracker(tracking_uri)
-            if state["run_id"]:
-                tracker.resume(state["run_id"])
-            else:
-                state["run_id"] = tracker.start(f"{hierarchy_cfg.name}-{scenario.name}-s{seed}", {
-                    TAG_KIND: "train", TAG_MODEL: hierarchy_cfg.name, TAG_SETTING: scenario.name,
-                    TAG_SEED: str(seed), TAG_OUT: str(out.resolve())})
-
-                tracker.log_params(flatten({"seed": seed, "hierarchy": meta["hierarchy"], "trainer": meta["trainer"],
-                                            "scenario": meta["scenario"], "versions": meta["versions"]}))
-            meta["tracking"] = {"uri": tracker.uri, "run_id": state["run_id"], "experiment_id": tracker.experiment_id}
+        tracker = _start_tracking(tracking_uri, state, meta, out) if tracking else None
         return _loop(trainer, config, out, meta, state, tracker, progress)
+
+
+def _resumed(out: Path, overrides: dict[str, Any], plugins) -> tuple[HierarchyConfig, Scenario, int, Any, Any]:
+    """The hierarchy, scenario, seed, trainer class and config of the run saved in ``out``."""
+    meta = ck.load_meta(out)
+    hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
+    scenario = rebuild_scenario(meta["scenario"], plugins)
+    saved = {k: v for k, v in meta["trainer"].items() if k != "type"}
+    trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
+    if not (out / ck.STATE).is_file():
+        raise AehrlError(f"{out}: no {ck.STATE} to resume from (the run was stopped before its first checkpoint)")
+    return hierarchy_cfg, scenario, int(meta["seed"]), trainer_cls, config
+
+
+def _fresh(hierarchy: str | Path | HierarchyConfig | None, scenario: ScenarioLike, overrides: dict[str, Any],
+           plugins) -> tuple[HierarchyConfig, Scenario, Any, Any]:
+    """The hierarchy, scenario, trainer class and config of a new run."""
+    if hierarchy is None:
+        raise AehrlError("a hierarchy is needed (a file or a name like aehrl4)")
+    hierarchy_cfg = hierarchy if isinstance(hierarchy, HierarchyConfig) else load_hierarchy(hierarchy_path(hierarchy),
+                                                                                             plugins=plugins)
+    scenario = load_scenario(scenario)
+    trainer_cls, config = resolve_trainer(hierarchy_cfg.trainer.type, hierarchy_cfg.trainer.params, overrides,
+                                          plugins)
+    return hierarchy_cfg, scenario, trainer_cls, config
+
+
+def _check_runnable(hierarchy_cfg: HierarchyConfig, scenario: Scenario, device: str) -> None:
+    if hierarchy_cfg.scenario != scenario.config.type:
+        raise AehrlError(f"hierarchy {hierarchy_cfg.name} is for scenario type '{hierarchy_cfg.scenario}', "
+                         f"not '{scenario.config.type}'")
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise AehrlError(f"--device {device}: CUDA is not available on this machine")
+
+
+def _start_tracking(tracking_uri: str | None, state: dict, meta: dict, out: Path) -> Tracker:
+    """The run's MLflow run: the saved one resumed, or a new one tagged and given every parameter.
+    Records the run in ``state`` and ``meta``."""
+    tracker = Tracker(tracking_uri)
+    if state["run_id"]:
+        tracker.resume(state["run_id"])
+    else:
+        model, setting, seed = meta["model"], meta["setting"], meta["seed"]
+        state["run_id"] = tracker.start(f"{model}-{setting}-s{seed}", {
+            TAG_KIND: "train", TAG_MODEL: model, TAG_SETTING: setting, TAG_SEED: str(seed),
+            TAG_OUT: str(out.resolve())})
+        tracker.log_params(flatten({"seed": seed, "hierarchy": meta["hierarchy"], "trainer": meta["trainer"],
+                                    "scenario": meta["scenario"], "versions": meta["versions"]}))
+    meta["tracking"] = {"uri": tracker.uri, "run_id": state["run_id"], "experiment_id": tracker.experiment_id}
+    return tracker
 
 
 def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict, tracker, progress: bool
@@ -147,16 +168,6 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
 
     # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
     logged = tracker.logged_steps("train/score_mean") if tracker is not None else set()
-
-    def write_checkpoint(trainer_state, run_state, rows) -> None:
-        if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
-            tracker.log_metrics([row for row in rows if row[0] not in logged])
-        ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
-        with open(out / "metrics.jsonl", "w", encoding="utf-8") as fh:
-            for row in run_state["history"]:
-                fh.write(json.dumps(row) + "\n")
-        rows.clear()
-
     status = "FAILED"
     bar = tqdm(total=config.iterations, initial=trainer.iterations_done, disable=not progress, unit="it",
                desc=f"{meta['model']} {meta['setting']}", dynamic_ncols=True)
@@ -167,19 +178,11 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                 ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
             while trainer.iterations_done < config.iterations:
                 it = trainer.iterations_done
-                last = trainer.iteration()
-                done = trainer.iterations_done
-                if done % config.validate_every == 0 or done == config.iterations:
-                    last.update(trainer.validate())
-                    if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
-                        state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
-                        ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
-                        ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()},
-                                     out / ck.META)
+                last = _iterate(trainer, config, out, meta, state)
                 state["history"].append({"iteration": it, **last})
                 pending.append((it, last))
                 if "val/score_mean" in last:
-                    write_checkpoint(trainer.state_dict(), state, pending)
+                    _write_checkpoint(out, tracker, logged, trainer.state_dict(), state, pending)
                     snapshot = None
                 else:
                     snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
@@ -191,13 +194,43 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
         except KeyboardInterrupt:
             status = "KILLED"
             if snapshot is not None:  # keep every finished iteration
-                write_checkpoint(*snapshot)
+                _write_checkpoint(out, tracker, logged, *snapshot)
             raise KeyboardInterrupt from None
         finally:
             bar.close()
             if tracker is not None:
                 tracker.end(status)
     return TrainResult(out, trainer.iterations_done, state["best"] or {}, last, state["run_id"])
+
+
+def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trainer_state: dict, run_state: dict,
+                      rows: list[tuple[int, dict[str, float]]]) -> None:
+    """The pending metrics to MLflow (those not ``logged`` already), then the state and ``metrics.jsonl``."""
+    if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
+        tracker.log_metrics([row for row in rows if row[0] not in logged])
+    ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
+    with open(out / "metrics.jsonl", "w", encoding="utf-8") as fh:
+        for row in run_state["history"]:
+            fh.write(json.dumps(row) + "\n")
+    rows.clear()
+
+
+def _iterate(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict) -> dict[str, float]:
+    """One training iteration's metrics; on the validation schedule validated too, a new best saved."""
+    last = trainer.iteration()
+    done = trainer.iterations_done
+    if done % config.validate_every == 0 or done == config.iterations:
+        last.update(trainer.validate())
+        if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
+            _save_best(trainer, out, meta, state, last)
+    return last
+
+
+def _save_best(trainer: PPOTrainer, out: Path, meta: dict, state: dict, last: dict[str, float]) -> None:
+    done = trainer.iterations_done
+    state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
+    ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
+    ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()}, out / ck.META)
 
 
 def _finish(out: Path, meta: dict, state: dict, tracker) -> None:

@@ -126,46 +126,20 @@ class PPOTrainer:
         return m
 
     def _update(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor) -> dict[str, float]:
-        cfg, policy = self.config, self.policy
-        policy.train()
-        total = batch.size
-        sums = {"losses/policy": 0.0, "losses/value": 0.0, "losses/entropy": 0.0, "train/kl": 0.0,
-                "train/clipfrac": 0.0, "time/forward_s": 0.0, "time/backward_s": 0.0}
+        """``epochs`` shuffled passes of minibatch steps (an epoch past ``target_kl`` ends them); mean losses."""
+        cfg = self.config
+        self.policy.train()
+        sums = dict.fromkeys(("losses/policy", "losses/value", "losses/entropy", "train/kl", "train/clipfrac",
+                              "time/forward_s", "time/backward_s"), 0.0)
         steps = 0
         for _ in range(cfg.epochs):
-            order = torch.as_tensor(self.shuffle.permutation(total), device=self.device)
+            order = torch.as_tensor(self.shuffle.permutation(batch.size), device=self.device)
             kls = []
-            for start in range(0, total, cfg.minibatch):
-                idx = order[start:start + cfg.minibatch]
-                f0 = time.perf_counter()
-                plans = [None if p is None else p.index(idx) for p in roll.plans] if roll.plans else None
-                new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
-                pol = ent = 0.0
-                clipfrac = kl = 0.0
-                for o in range(len(policy.options)):
-                    new_lp, old_lp = new.logp[o], roll.logp[o][idx]
-                    if cfg.ratio == "option":
-                        new_lp, old_lp = new_lp.sum((1, 2)), old_lp.sum((1, 2))
-                    loss_o, clip_o, kl_o = ppo_loss(new_lp, old_lp, adv[idx, o], clip=cfg.clip)
-                    pol = pol + loss_o
-                    ent = ent + new.entropy[o].mean()
-                    clipfrac, kl = clipfrac + float(clip_o), kl + float(kl_o)
-                vloss = value_loss(new.values.reshape(-1), rewards[idx].repeat_interleave(new.values.shape[1])) \
-                    if cfg.baseline == "value" else torch.zeros((), device=self.device)
-                loss = pol - self.entropy_coef() * ent + cfg.value_coef * vloss
-                f1 = time.perf_counter()
-                self.optimizer.zero_grad(set_to_none=True)
-                loss.backward()
-                torch.nn.utils.clip_grad_norm_(policy.parameters(), cfg.max_grad_norm)
-                self.optimizer.step()
-                f2 = time.perf_counter()
-                n_opt = len(policy.options)
-                for key, value in (("losses/policy", float(pol.detach())), ("losses/value", float(vloss.detach())),
-                                   ("losses/entropy", float(ent.detach()) / n_opt), ("train/kl", kl / n_opt),
-                                   ("train/clipfrac", clipfrac / n_opt), ("time/forward_s", f1 - f0),
-                                   ("time/backward_s", f2 - f1)):
+            for start in range(0, batch.size, cfg.minibatch):
+                stats = self._minibatch_step(batch, roll, adv, rewards, order[start:start + cfg.minibatch])
+                for key, value in stats.items():
                     sums[key] += value
-                kls.append(kl / n_opt)
+                kls.append(stats["train/kl"])
                 steps += 1
             if cfg.target_kl is not None and np.mean(kls) > cfg.target_kl:
                 break
@@ -173,6 +147,44 @@ class PPOTrainer:
         out["time/forward_s"] *= steps
         out["time/backward_s"] *= steps
         return out
+
+    def _minibatch_step(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor,
+                        idx: torch.Tensor) -> dict[str, float]:
+        """One gradient step on the plans ``idx``: its policy and value losses, its entropy, KL and clip fraction
+        per option, and its times."""
+        f0 = time.perf_counter()
+        pol, ent, vloss, clipfrac, kl = self._losses(batch, roll, adv, rewards, idx)
+        loss = pol - self.entropy_coef() * ent + self.config.value_coef * vloss
+        f1 = time.perf_counter()
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.config.max_grad_norm)
+        self.optimizer.step()
+        f2 = time.perf_counter()
+        n_opt = len(self.policy.options)
+        return {"losses/policy": float(pol.detach()), "losses/value": float(vloss.detach()),
+                "losses/entropy": float(ent.detach()) / n_opt, "train/kl": kl / n_opt,
+                "train/clipfrac": clipfrac / n_opt, "time/forward_s": f1 - f0, "time/backward_s": f2 - f1}
+
+    def _losses(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor, idx: torch.Tensor):
+        """The plans ``idx`` re-scored: ``(policy loss, entropy, value loss)`` summed over the options (tensors),
+        and their clip fractions and KLs summed (floats)."""
+        cfg, policy = self.config, self.policy
+        plans = [None if p is None else p.index(idx) for p in roll.plans] if roll.plans else None
+        new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
+        pol = ent = 0.0
+        clipfrac = kl = 0.0
+        for o in range(len(policy.options)):
+            new_lp, old_lp = new.logp[o], roll.logp[o][idx]
+            if cfg.ratio == "option":
+                new_lp, old_lp = new_lp.sum((1, 2)), old_lp.sum((1, 2))
+            loss_o, clip_o, kl_o = ppo_loss(new_lp, old_lp, adv[idx, o], clip=cfg.clip)
+            pol = pol + loss_o
+            ent = ent + new.entropy[o].mean()
+            clipfrac, kl = clipfrac + float(clip_o), kl + float(kl_o)
+        vloss = value_loss(new.values.reshape(-1), rewards[idx].repeat_interleave(new.values.shape[1])) \
+            if cfg.baseline == "value" else torch.zeros((), device=self.device)
+        return pol, ent, vloss, clipfrac, kl
 
     def entropy_coef(self) -> float:
         """The entropy bonus of this iteration: ``entropy_coef`` decaying linearly to ``entropy_final``."""
