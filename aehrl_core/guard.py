@@ -93,7 +93,7 @@ def _guard(driver: int, ignore: set[int]) -> None:
 
 def _stop(procs: list[psutil.Process], grace: float = 10.0) -> None:
     """SIGTERM, then SIGKILL what is still running after ``grace`` seconds."""
-    alive = _running(procs)
+    alive = running(procs)
     for stop, wait in ((psutil.Process.terminate, grace), (psutil.Process.kill, 0.0)):
         for proc in alive:
             try:
@@ -103,12 +103,12 @@ def _stop(procs: list[psutil.Process], grace: float = 10.0) -> None:
         deadline = time.monotonic() + wait
         while alive and time.monotonic() < deadline:
             time.sleep(0.2)
-            alive = _running(alive)
-        if not (alive := _running(alive)):
+            alive = running(alive)
+        if not (alive := running(alive)):
             return
 
 
-def _running(procs: list[psutil.Process]) -> list[psutil.Process]:
+def running(procs: list[psutil.Process]) -> list[psutil.Process]:
     """Those still running: not ended, not a zombie waiting for its parent, not a recycled pid."""
     out = []
     for proc in procs:

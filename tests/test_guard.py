@@ -11,6 +11,8 @@ import time
 import psutil
 import pytest
 
+from aehrl_core.guard import running
+
 #: on SIGTERM, append NAME to LOG and exit; otherwise sleep
 SLEEPER = ("import signal, sys, time\n"
            "def stop(*_):\n"
@@ -49,17 +51,6 @@ def _wait_for(predicate, timeout: float):
     return value
 
 
-def _running(procs) -> list[psutil.Process]:
-    out = []
-    for proc in procs:
-        try:
-            if proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE:
-                out.append(proc)
-        except psutil.NoSuchProcess:
-            pass
-    return out
-
-
 @pytest.mark.skipif(os.name != "posix", reason="the guard is POSIX only")
 def test_sigkilled_driver_takes_what_it_started_with_it_and_the_server_last(tmp_path):
     log = tmp_path / "stopped.log"
@@ -68,17 +59,17 @@ def test_sigkilled_driver_takes_what_it_started_with_it_and_the_server_last(tmp_
     try:
         assert driver.stdout.readline() == "ready\n"
         everything = psutil.Process(driver.pid).children(recursive=True)
-        assert len(_running(everything)) == 5  # the guard, before, the worker, its grandchild, the server
+        assert len(running(everything)) == 5  # the guard, before, the worker, its grandchild, the server
         before = next(p for p in everything if p.cmdline()[-2:] == ["before", str(log)])
         driver.send_signal(signal.SIGKILL)
         driver.wait(timeout=30)
         gone = [p for p in everything if p != before]
-        assert _wait_for(lambda: not _running(gone), timeout=30), [p.cmdline() for p in _running(gone)]
-        assert _running([before]) == [before]  # started before the guard: not the guard's
+        assert _wait_for(lambda: not running(gone), timeout=30), [p.cmdline() for p in running(gone)]
+        assert running([before]) == [before]  # started before the guard: not the guard's
         stopped = log.read_text().split()
         assert sorted(stopped) == ["grandchild", "server", "worker"] and stopped[-1] == "server", stopped
     finally:
-        for proc in _running(everything):
+        for proc in running(everything):
             proc.kill()
         if driver.poll() is None:
             driver.kill()

@@ -15,6 +15,7 @@ import pytest
 
 from aehrl_core.config.sweep import load_sweep, plan_cells
 from aehrl_core.errors import AehrlError, ConfigError
+from aehrl_core.guard import running
 from aehrl_core.train import checkpoint as ck
 from helpers import AEHRL, ROOT, assert_one_line_error, run_cli, with_gate_plugin
 
@@ -154,18 +155,6 @@ def local_ray():
     ray.shutdown()
 
 
-def _alive(procs: list[psutil.Process]) -> list[psutil.Process]:
-    """Those still running (psutil compares creation times: a recycled pid is not one of them), zombies aside."""
-    out = []
-    for proc in procs:
-        try:
-            if proc.is_running() and proc.status() != psutil.STATUS_ZOMBIE:
-                out.append(proc)
-        except psutil.NoSuchProcess:
-            pass
-    return out
-
-
 def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, mlflow_store, request):
     from aehrl_core.sweep import sweep
 
@@ -192,9 +181,9 @@ def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(t
     driver.send_signal(signal.SIGKILL)
     driver.communicate(timeout=60)
     deadline = time.time() + 60
-    while _alive(started) and time.time() < deadline:
+    while running(started) and time.time() < deadline:
         time.sleep(0.5)
-    assert not _alive(started), [" ".join(p.cmdline())[:100] for p in _alive(started)]
+    assert not running(started), [" ".join(p.cmdline())[:100] for p in running(started)]
 
     finished = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")}
     assert list(finished) == [short.name]
