@@ -116,8 +116,7 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
 _W: dict[str, Any] = {}
 
 
-def _worker_init(scenario_type: str, config: dict) -> None:
-    del scenario_type  # also in ``config``; kept so the pool's initargs stay as they are
+def _worker_init(config: dict) -> None:
     _W["scenario"] = rebuild_scenario(config, default_plugins())
 
 
@@ -194,10 +193,9 @@ class _BaselinePool:
         """Yield ``(index, row)`` for a baseline: in the workers where that pays, else in this process."""
         if self.workers > 0 and len(todo) > 4 and contender.source not in ("random",):
             if self.pool is None:
-                config = self.scenario.config
                 self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                                 initializer=_worker_init,
-                                                initargs=(config.type, config.model_dump(mode="json")))
+                                                initargs=(self.scenario.config.model_dump(mode="json"),))
             return self.pool.map(_baseline_job, [(contender.source, n, seed, contender.budget) for n in todo])
         return ((n, _run_baseline(self.scenario, contender.source, n, seed, contender.budget)) for n in todo)
 

@@ -57,8 +57,7 @@ def _exit_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _init(scenario_type: str, config: dict, parent: int) -> None:
-    del scenario_type  # also in ``config``; kept so the pool's initargs stay as they are
+def _init(config: dict, parent: int) -> None:
     _exit_with_parent(parent)
     _WORKER["scenario"] = rebuild_scenario(config, default_plugins())
     _WORKER["cache"] = {}
@@ -107,7 +106,7 @@ class Scorer:
         self.pool = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            initargs = (scenario.config.type, scenario.config.model_dump(mode="json"), os.getpid())
+            initargs = (scenario.config.model_dump(mode="json"), os.getpid())
             self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
