@@ -82,10 +82,7 @@ class Imitation:
             out = policy(step_batch.to(trainer.device), actions)
             j = step_batch.tasks.shape[1]
             loss = -sum(lp.sum((1, 2)) for lp in out.logp).mean() / j
-            trainer.optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(policy.parameters(), trainer.config.max_grad_norm)
-            trainer.optimizer.step()
+            trainer.gradient_step(loss)
             nll += float(loss.detach()) / cfg.steps
         t3 = time.perf_counter()
         return {"train/score_mean": float(np.mean([r.score for r in own])),

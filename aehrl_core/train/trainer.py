@@ -156,15 +156,19 @@ class PPOTrainer:
         pol, ent, vloss, clipfrac, kl = self._losses(batch, roll, adv, rewards, idx)
         loss = pol - self.entropy_coef() * ent + self.config.value_coef * vloss
         f1 = time.perf_counter()
-        self.optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.config.max_grad_norm)
-        self.optimizer.step()
+        self.gradient_step(loss)
         f2 = time.perf_counter()
         n_opt = len(self.policy.options)
         return {"losses/policy": float(pol.detach()), "losses/value": float(vloss.detach()),
                 "losses/entropy": float(ent.detach()) / n_opt, "train/kl": kl / n_opt,
                 "train/clipfrac": clipfrac / n_opt, "time/forward_s": f1 - f0, "time/backward_s": f2 - f1}
+
+    def gradient_step(self, loss: torch.Tensor) -> None:
+        """One optimiser step on ``loss``, its gradient clipped to ``max_grad_norm``."""
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.config.max_grad_norm)
+        self.optimizer.step()
 
     def _losses(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor, idx: torch.Tensor):
         """The plans ``idx`` re-scored: ``(policy loss, entropy, value loss)`` summed over the options (tensors),
