@@ -9,6 +9,12 @@ high-tier operator co-controls), and pace each classifier into the ideal workloa
 the robots that feed it (low-tier operators co-driving), while fatigue bounds how long that can
 last. :func:`greedy` builds such a plan from a load model; :func:`local_search` starts from the
 best of several such structured plans and anneals over small changes, counted in simulations.
+
+With a deadline (``deadline_s``: a classification ending later scores 0) pacing and one long robot
+stream stop paying: the greedy then loads no human past what she can finish by the deadline at her
+pace, paces no robot past it, and moves the POIs its plan still finishes late to the robot and
+classifier that finish them in time (:func:`meet_deadline`). Without one, its plans are the paper
+objective's, unchanged.
 """
 
 from __future__ import annotations
@@ -23,7 +29,7 @@ from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
 from aehrl_surveillance.scenario import CAPTURE, DETECT, NAV
-from aehrl_surveillance.simulator import CompiledContext
+from aehrl_surveillance.simulator import CompiledContext, Outcome, expected_score, kinematic_legs, run_events
 
 FIELDS = ("robot", "nav", "capture", "detect")
 RoutePlanner = Callable[[Sequence[Sequence[float]], Sequence[int], int], list[int]]
@@ -37,9 +43,10 @@ LO, HO = 0, 2  #: operator tiers
 class Team:
     """What the heuristics read off a compiled context: strengths, tiers, robots, geometry."""
 
-    def __init__(self, compiled: CompiledContext, route_planner: RoutePlanner) -> None:
+    def __init__(self, compiled: CompiledContext, route_planner: RoutePlanner, deadline: float | None = None) -> None:
         self.c = compiled
         self.route_planner = route_planner
+        self.deadline = deadline  #: seconds; classifications ending later score 0 (None: no deadline)
         ctx = compiled.context
         self.k, self.i, self.j = len(ctx.humans), len(ctx.robots), len(ctx.tasks)
         self.tier = np.array(compiled.operator_tier)
@@ -75,6 +82,14 @@ class Team:
             out.append(self.c.dist[here][t])
             here = t
         return out
+
+    def simulate(self, choice: Choice) -> tuple[Outcome, list[list[int]]]:
+        """The kinematic simulation of ``choice`` with every record, and its routes (the scenario's own event loop)."""
+        robot = choice["robot"].tolist()
+        nav, capture, detect = ((choice[f.name] - f.offset).tolist() for f in (NAV, CAPTURE, DETECT))
+        routes = [self.route([t for t in range(self.j) if robot[t] == r]) for r in range(self.i)]
+        legs = kinematic_legs(self.c, routes, nav)
+        return run_events(self.c, routes, legs, nav, capture, detect, record=True), routes
 
     def sectors(self, tasks: list[int], robots: list[int], offset: float = 0.0) -> dict[int, int]:
         """Split ``tasks`` into equal angular sectors around the base, one per robot."""
@@ -112,6 +127,8 @@ def _assign_detections(team: Team, quality: int, pace: float, capturer: int) -> 
         best, best_v = -1, pts * (2 * P_RC[quality][d] - 1)
         for h in range(team.k):
             extra = CAPTURE_S if h == capturer else 0.0
+            if team.deadline is not None and (load[h] + extra + t_bar) / pace > team.deadline:
+                continue  # at this pace she would finish it after the deadline
             start = (load[h] + extra) / pace
             v = pts * (2 * team.p_human(h, t_bar, start, load[h] + extra, pace) - 1)
             if v > best_v + 1e-9:
@@ -169,6 +186,8 @@ def greedy_choice(team: Team, pace: float, *, shared: bool = False, capture_by_c
     tasks = list(range(j))
     if shared or not classifiers:
         duration = max(work.values(), default=0.0) / pace
+        if team.deadline is not None:
+            duration = min(duration, team.deadline)  # no robot paced, nor loaded, past the deadline
         for m in range(1, len(best_robots) + 1):
             groups = team.sectors(tasks, best_robots[:m], offset)
             robot[list(groups)] = list(groups.values())
@@ -191,8 +210,77 @@ def greedy_choice(team: Team, pace: float, *, shared: bool = False, capture_by_c
     nav = np.zeros(j, dtype=np.int64)
     for n, (r, target) in enumerate(targets.items()):
         driver = drivers[n % len(drivers)] if drivers else -1
+        if team.deadline is not None:
+            target = min(target, team.deadline)
         _pace_legs(team, r, [t for t in tasks if robot[t] == r], target, driver, nav)
-    return {"robot": robot, "nav": nav, "capture": capture + CAPTURE.offset, "detect": detect + DETECT.offset}
+    choice = {"robot": robot, "nav": nav, "capture": capture + CAPTURE.offset, "detect": detect + DETECT.offset}
+    return choice if team.deadline is None else meet_deadline(team, choice)
+
+
+def _free_at(busy: list[tuple[float, float, int, int]], t: float, task: int) -> float:
+    """When a human with these busy intervals (in time order) is first idle from ``t`` on, ``task``'s own left out."""
+    for s, e, _, other in busy:
+        if other != task and s <= t < e:
+            t = e
+    return t
+
+
+def _options(team: Team, out: Outcome, routes: list[list[int]], choice: Choice, t: int) -> Iterator[tuple]:
+    """``(expected points, end, robot, detect)`` of POI ``t`` on each robot with each classifier (-1: onboard).
+
+    On its own robot it keeps its capture end and quality; on another it is appended to that robot's
+    route, flown at auto speed from its last capture and captured automatically. A human takes it
+    when she is first idle after the capture (her queue as simulated), with her success at that time.
+    """
+    c, d, pts = team.c, team.diff[t], team.points[t]
+    for r in range(team.i):
+        if r == choice["robot"][t]:
+            captured, q = out.capture_end[t], out.quality[t]
+        else:
+            last = routes[r][-1] if routes[r] else c.base
+            left = out.capture_end[last] if routes[r] else 0.0
+            captured, q = left + c.dist[last][t] / c.speeds[r][1] + CAPTURE_S, c.qualities[r][1]
+        yield pts * (2 * P_RC[q][d] - 1), captured, r, -1
+        for h in range(team.k):
+            start = _free_at(out.busy[h], captured, t)
+            before = [(s, e) for s, e, _, other in out.busy[h] if e <= start and other != t]
+            p = c.success(h, start, [s for s, _ in before], [e for _, e in before], sum(e - s for s, e in before),
+                          T_BAR[q][d])
+            yield pts * (2 * p - 1), start + T_BAR[q][d], r, h
+
+
+def meet_deadline(team: Team, choice: Choice) -> Choice:
+    """``choice`` with the POIs it finishes after the deadline moved to where they finish in time.
+
+    Each round simulates the plan (the scenario's kinematics: legs, 10 s captures, ``t_bar``, every
+    human's FIFO queue) and takes the most valuable late POI not moved yet to the robot and classifier
+    (onboard or a human, see :func:`_options`) worth the most among those that finish it by the
+    deadline, the earliest on a tie, with no co-driver and its capture automatic off its own robot.
+    A POI nothing finishes in time with positive points is skipped: onboard on its robot, nobody
+    co-piloting it, so it scores 0 and holds no human up. Returns the best plan of the rounds by the
+    simulated score (never worse than ``choice``).
+    """
+    deadline = team.deadline
+    assert deadline is not None
+    cur = {f: np.array(choice[f]) for f in FIELDS}
+    best, best_choice = -math.inf, choice
+    moved: set[int] = set()
+    for _ in range(team.j + 1):
+        out, routes = team.simulate(cur)
+        score = expected_score(team.c, out.p, out.end, deadline)
+        if score > best + 1e-9:
+            best, best_choice = score, {f: a.copy() for f, a in cur.items()}
+        late = [t for t in range(team.j) if out.end[t] > deadline and t not in moved]
+        if not late:
+            break
+        t = max(late, key=lambda n: (team.points[n], out.end[n]))
+        moved.add(t)
+        fits = [o for o in _options(team, out, routes, cur, t) if o[1] <= deadline and o[0] > 0]
+        value, _, r, h = max(fits, key=lambda o: (o[0], -o[1]), default=(0.0, 0.0, cur["robot"][t], -1))
+        if r != cur["robot"][t] or not fits:
+            cur["capture"][t] = CAPTURE.offset - 1  # the auto token
+        cur["robot"][t], cur["nav"][t], cur["detect"][t] = r, NAV.offset - 1, h + DETECT.offset
+    return best_choice
 
 
 def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = None) -> Plan:
@@ -205,7 +293,7 @@ def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = No
     """
     del budget
     compiled = scenario.compile(context)
-    team = Team(compiled, scenario.route_planner)
+    team = Team(compiled, scenario.route_planner, scenario.config.deadline_s)
     offset = float(np.random.default_rng(seed).uniform(0, 2 * math.pi)) if seed else 0.0
     best = max(greedy_choices(team, offset), key=lambda ch: scenario.expected(compiled, ch)[0])
     return scenario.plan_from_indices(context, best)
@@ -365,7 +453,7 @@ def local_search(scenario, context: Context, *, seed: int = 0, budget: int | Non
         raise ValueError(f"local_search needs a budget of at least 1 simulation, got {budget}")
     rng = np.random.default_rng(seed)
     compiled = scenario.compile(context)
-    team = Team(compiled, scenario.route_planner)
+    team = Team(compiled, scenario.route_planner, scenario.config.deadline_s)
     evaluate = Budget(scenario, compiled, budget)
     seen: set[bytes] = set()
     best, best_choice = -math.inf, None

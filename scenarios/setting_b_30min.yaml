@@ -1,0 +1,18 @@
+# Setting (b) of the paper with a 30-minute mission: 10 humans, 12 robots, 100 POIs in a 2 km x 2 km area (SPEC section 2).
+# A copy of setting_b.yaml (scenario files cannot inherit from another) but for its name and deadline_s:
+# a classification that ends after 1800 s scores 0 (SPEC section 4). Any setting takes another deadline
+# the same way.
+type: surveillance
+name: setting_b_30min
+description: paper setting (b), 10 humans, 12 robots, 100 POIs, 30-minute deadline
+humans: 10
+robots: 12
+tasks: 100
+area: [2000.0, 2000.0]
+robot_types: [uav, ugv]
+human_model:
+  type: paper
+  fatigue_clock: shift      # time on shift; "busy" is the authors' Webots harness clock
+route_planner: nearest_neighbour
+fidelity: kinematic
+deadline_s: 1800.0          # 30 minutes: the realistic variant of the paper's setting
