@@ -1,8 +1,13 @@
 """``aehrl compare``: the paper's comparison (Fig. 4) from evaluation reports of one setting.
 
 Each AeHRL variant is tested against its HRL and AtHRL ablations (same number of options) and
-against the baselines RA and AtRL with Welch's two-sided t-test on the per-context expected scores,
-starred as in the paper. Non-learning references (greedy, local_search) are extra rows with every
+against the baselines RA and AtRL. Where a contender has several training seeds the seed is the unit:
+Welch's test on the per-seed mean APS, a two-level bootstrap interval of the difference (seeds, then
+contexts; ``stats.RESAMPLES`` resamples, ``stats.LEVEL`` interval) and Holm's correction over the
+setting's AeHRL comparisons; a baseline (not trained, one report) is a constant there. Welch's and a
+paired t-test on the per-context expected scores stay beside them. Stars (the paper's) follow the
+Holm-corrected seed-level p where the seeds allow a test, the per-context Welch p otherwise, and only
+when AeHRL is ahead. Non-learning references (greedy, local_search) are extra rows with every
 model's ratio to local_search, and every row has its mean ratio to the scenario's upper bound on
 each context's score (where the reports carry one). Output: ``comparison.md``, ``comparison.csv``
 and ``comparison.png``.
@@ -13,6 +18,7 @@ from __future__ import annotations
 import csv
 import json
 import re
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -20,7 +26,10 @@ from typing import Any
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.plots import comparison_chart
 from aehrl_core.evaluate.runner import FORMAT, summarise
-from aehrl_core.evaluate.stats import paired, stars, welch
+import numpy as np
+
+from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
+                                       seed_welch, stars, welch)
 
 _FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
 
@@ -30,8 +39,9 @@ def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
 
     Reports of one setting must share their contexts (episodes and evaluation seed). A label found in
     several of them (one report per seed, as ``aehrl sweep`` writes them) becomes one contender: the
-    per-context arrays concatenated, the summary recomputed, ``seeds`` counted. The same contender
-    twice (same kind, source, budget and samples: a duplicate, not a seed) is an error.
+    per-context arrays concatenated, the summary recomputed, ``seeds`` counted, and each seed's expected
+    scores kept in ``per_seed`` (for the seed-level tests). The same contender twice (same kind, source,
+    budget and samples: a duplicate, not a seed) is an error.
     """
     by_setting: dict[str, dict[str, Any]] = {}
     seen: dict[tuple[str, str], set[tuple]] = {}
@@ -56,7 +66,8 @@ def load_reports(paths: Sequence[str | Path]) -> dict[str, dict[str, Any]]:
                 raise AehrlError(f"{path}: '{label}' ({entry['source']}) appears in two reports of {report['setting']}")
             sources.add(identity)
             pooled = setting["contenders"].get(label)
-            setting["contenders"][label] = {**entry, "seeds": 1} if pooled is None else _pool(pooled, entry)
+            setting["contenders"][label] = ({**entry, "seeds": 1, "per_seed": [list(entry["per_context"]["expected"])]}
+                                            if pooled is None else _pool(pooled, entry))
         setting["sources"].append(str(path))
     return by_setting
 
@@ -65,15 +76,39 @@ def _pool(pooled: dict[str, Any], entry: dict[str, Any]) -> dict[str, Any]:
     """Another seed of a contender: its per-context values appended, the summary recomputed."""
     per_context = {m: list(pooled["per_context"][m]) + list(entry["per_context"][m])
                    for m in pooled["per_context"] if m in entry["per_context"]}
-    return {**pooled, "per_context": per_context, "summary": summarise(per_context), "seeds": pooled["seeds"] + 1}
+    return {**pooled, "per_context": per_context, "summary": summarise(per_context), "seeds": pooled["seeds"] + 1,
+            "per_seed": pooled["per_seed"] + [list(entry["per_context"]["expected"])]}
 
 
 def _reference(contenders: dict[str, Any]) -> str | None:
     return next((name for name in contenders if name.startswith("local_search")), None)
 
 
-def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
-    """One row per contender: summary, ratio to local_search, and (for AeHRL) tests against the others."""
+def _per_seed(entry: dict[str, Any]) -> list[list[float]]:
+    """A contender's expected scores per training seed (one seed where it was not pooled)."""
+    return entry.get("per_seed") or [entry["per_context"]["expected"]]
+
+
+def _seed_level(test: dict[str, Any], a: dict[str, Any], b: dict[str, Any], rng: np.random.Generator,
+                resamples: int, level: float) -> None:
+    """Add the seed-level test of ``a`` against ``b`` to ``test`` (nothing where a side has one seed)."""
+    a_seeds, b_seeds = _per_seed(a), _per_seed(b)
+    test["seeds"] = (len(a_seeds), len(b_seeds))
+    result = seed_welch(a_seeds, b_seeds, b_fixed=b.get("kind") == "baseline")
+    if result is None:
+        return
+    test["seed_t"], test["seed_df"], test["seed_p"] = result
+    test["seed_diff"] = float(np.mean(seed_means(a_seeds)) - np.mean(seed_means(b_seeds)))
+    test["ci"] = bootstrap_difference(a_seeds, b_seeds, rng=rng, resamples=resamples, level=level)
+
+
+def comparison_rows(contenders: dict[str, Any], *, seed: int = 0, resamples: int = RESAMPLES,
+                    level: float = LEVEL) -> list[dict[str, Any]]:
+    """One row per contender: summary, ratio to local_search, and (for AeHRL) tests against the others.
+
+    ``seed`` seeds the bootstrap: each comparison draws from its own generator, keyed by the two labels,
+    so an interval does not depend on which other contenders are in the table.
+    """
     ref = _reference(contenders)
     ref_aps = contenders[ref]["summary"]["aps"] if ref else None
     rows = []
@@ -96,7 +131,13 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
                                                   "diff": s["aps"] - contenders[other]["summary"]["aps"]}
                     if len(a) == len(b):  # same contexts in the same order (equal seeds): also paired
                         test["p_paired"] = paired(a, b)[2]
+                    rng = np.random.default_rng([seed, zlib.crc32(f"{label} vs {other}".encode())])
+                    _seed_level(test, entry, contenders[other], rng, resamples, level)
         rows.append(row)
+    family = [test for row in rows for test in row["tests"].values() if "seed_p" in test]
+    for test, p_holm in zip(family, holm([test["seed_p"] for test in family])):
+        test["p_holm"] = p_holm
+        test["stars"] = stars(p_holm) if test["seed_t"] > 0 else ""
     order = {"AeHRL": 0, "AtHRL": 1, "HRL": 2}
 
     def key(row):
@@ -109,12 +150,28 @@ def comparison_rows(contenders: dict[str, Any]) -> list[dict[str, Any]]:
     return sorted(rows, key=key)
 
 
-def _test_cell(row: dict[str, Any], other: str) -> str:
+#: the seed-level cell where a side has a single training seed (no test, no p-value)
+ONE_SEED = "1 seed: seed-level test not possible"
+
+
+def _seed_cell(row: dict[str, Any], other: str) -> str:
+    test = row["tests"].get(other)
+    if test is None:
+        return ""
+    if "seed_p" not in test:
+        return ONE_SEED
+    (low, high), (n_a, n_b) = test["ci"], test["seeds"]
+    return (f"{test['seed_diff']:+.1f} {test['stars']}".rstrip() + f" [{low:+.1f}, {high:+.1f}] "
+            f"(Holm p={test['p_holm']:.2g}, p={test['seed_p']:.2g}; {n_a} vs {n_b} seeds)")
+
+
+def _context_cell(row: dict[str, Any], other: str) -> str:
     test = row["tests"].get(other)
     if test is None:
         return ""
     pair = f", paired p={test['p_paired']:.2g}" if "p_paired" in test else ""
-    return f"{test['diff']:+.1f} {test['stars']}".rstrip() + f" (p={test['p']:.2g}{pair})"
+    marks = "" if "p_holm" in test else test["stars"]  # the stars belong to the seed-level test where there is one
+    return f"{test['diff']:+.1f} {marks}".rstrip() + f" (p={test['p']:.2g}{pair})"
 
 
 def mean_bound(rows: list[dict[str, Any]]) -> float | None:
@@ -126,22 +183,31 @@ def _cell(value: float | None, fmt: str) -> str:
     return "" if value is None else format(value, fmt)
 
 
-def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> str:
+def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, resamples: int = RESAMPLES,
+                   level: float = LEVEL) -> str:
     tests = ["RA", "AtRL", "HRLn", "AtHRLn"]
     head = ("| model | seeds | APS ± std | ÷ bound | normalised | sampled ± std | makespan (s) | ms / plan | "
-            "÷ local_search | " + " | ".join(f"vs {t}" for t in tests) + " |")
+            "÷ local_search | " + " | ".join(f"vs {t} (seeds)" for t in tests) + " | "
+            + " | ".join(f"vs {t} (contexts)" for t in tests) + " |")
     bound = mean_bound(rows)
     about = ("no upper bound (the reports carry none)" if bound is None else
              f"upper bound on the score {bound:.1f} (mean over the contexts; ÷ bound: score / bound per "
              "context, averaged)")
-    lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; {about}; Welch two-sided t-tests "
-             "of each AeHRL variant (difference in APS, stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001); "
-             "paired p: a paired t-test on the same contexts, beside it, not starred.", "",
-             head, "|" + "---|" * (9 + len(tests))]
+    lines = [f"Setting {setting}: {episodes} evaluation contexts, greedy decoding; {about}; each AeHRL variant "
+             "against its rivals, difference in APS (stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001, only "
+             "where AeHRL is ahead). (seeds): the training seed is the unit: Welch's two-sided t-test on the "
+             "per-seed mean APS (against a baseline, which is not trained, the one-sample t-test), "
+             f"[low, high] its {level:.0%} two-level bootstrap interval ({resamples} resamples of the seeds, then "
+             "of the contexts within each), Holm p corrected over this table's AeHRL comparisons; the stars "
+             "follow Holm p. (contexts): Welch's two-sided t-test on the per-context scores of all seeds, and "
+             "paired p, a paired t-test on the same contexts; secondary, starred only where no seed-level test "
+             "is possible.", "",
+             head, "|" + "---|" * (9 + 2 * len(tests))]
     for row in rows:
         m = _FAMILY.match(row["model"])
         n = m.group(2) if m else ""
-        cells = [_test_cell(row, t.replace("n", n) if t.endswith("n") else t) for t in tests]
+        others = [t.replace("n", n) if t.endswith("n") else t for t in tests]
+        cells = [_seed_cell(row, t) for t in others] + [_context_cell(row, t) for t in others]
         ratio, to_bound = _cell(row["ratio_to_local_search"], ".3f"), _cell(row.get("ratio_to_bound"), ".3f")
         lines.append(f"| {row['model']} | {row.get('seeds', 1)} | {row['aps']:.1f} ± {row['aps_std']:.1f} | "
                      f"{to_bound} | {row['normalised']:.3f} | {row['sampled']:.1f} ± {row['sampled_std']:.1f} | "
@@ -149,16 +215,30 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int) -> s
     return "\n".join(lines) + "\n"
 
 
-def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str, Any]]:
-    """Write the comparison of every setting found in ``paths`` to ``out``; returns the rows per setting."""
+#: the CSV's seed-level columns (blank where a side has one seed): difference, p, Holm p, interval
+_SEED_COLUMNS = ("seed_diff", "seed_p", "p_holm", "ci_low", "ci_high")
+
+
+def _seed_value(test: dict[str, Any], column: str) -> Any:
+    if "ci" in test and column in ("ci_low", "ci_high"):
+        return test["ci"][column == "ci_high"]
+    return test.get(column, "")
+
+
+def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resamples: int = RESAMPLES,
+            level: float = LEVEL) -> dict[str, dict[str, Any]]:
+    """Write the comparison of every setting found in ``paths`` to ``out``; returns the rows per setting.
+
+    ``seed`` seeds the seed-level bootstrap; ``resamples`` and ``level`` size it and its interval.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
     by_setting = load_reports(paths)
     for setting, data in by_setting.items():
-        rows = comparison_rows(data["contenders"])
+        rows = comparison_rows(data["contenders"], seed=seed, resamples=resamples, level=level)
         stem = out / (f"comparison-{setting}" if len(by_setting) > 1 else "comparison")
-        md = markdown_table(setting, rows, data["episodes"])
+        md = markdown_table(setting, rows, data["episodes"], resamples=resamples, level=level)
         stem.with_suffix(".md").write_text(md, encoding="utf-8")
         with open(stem.with_suffix(".csv"), "w", newline="", encoding="utf-8") as fh:
             writer = csv.writer(fh)
@@ -166,14 +246,16 @@ def compare(paths: Sequence[str | Path], out: str | Path) -> dict[str, dict[str,
             writer.writerow(["model", "aps", "aps_std", "normalised", "sampled", "sampled_std", "makespan",
                              "ms_per_plan", "ratio_to_local_search", "ratio_to_bound", "bound"]
                             + [f"p_vs_{t}" for t in tests]
-                            + [f"stars_vs_{t}" for t in tests] + [f"p_paired_vs_{t}" for t in tests])
+                            + [f"stars_vs_{t}" for t in tests] + [f"p_paired_vs_{t}" for t in tests] + ["seeds"]
+                            + [f"{c}_vs_{t}" for c in _SEED_COLUMNS for t in tests])
             for r in rows:
                 writer.writerow([r["model"], r["aps"], r["aps_std"], r["normalised"], r["sampled"], r["sampled_std"],
                                  r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"],
                                  r["ratio_to_bound"], r["bound"]]
                                 + [r["tests"].get(t, {}).get("p", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("stars", "") for t in tests]
-                                + [r["tests"].get(t, {}).get("p_paired", "") for t in tests])
+                                + [r["tests"].get(t, {}).get("p_paired", "") for t in tests] + [r["seeds"]]
+                                + [_seed_value(r["tests"].get(t, {}), c) for c in _SEED_COLUMNS for t in tests])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
         done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
                                                                                   (".md", ".csv", ".png")]}

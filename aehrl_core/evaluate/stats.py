@@ -1,6 +1,8 @@
-"""Statistics of the comparison: Welch's two-sided t-test (SPEC), a paired t-test beside it, the paper's stars.
+"""Statistics of the comparison: Welch's two-sided t-test (SPEC), a paired t-test beside it, the paper's stars,
+and the seed-level statistics of several training seeds: Welch's test on the per-seed means, a two-level
+bootstrap interval of the difference (seeds, then contexts) and Holm's correction over a family of tests.
 
-Both tests are scipy's; only samples without spread are decided here (scipy gives nan, or a huge t from rounding).
+The tests are scipy's; only samples without spread are decided here (scipy gives nan, or a huge t from rounding).
 """
 
 from __future__ import annotations
@@ -8,10 +10,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from scipy.stats import ttest_ind, ttest_rel
+import numpy as np
+from scipy.stats import ttest_1samp, ttest_ind, ttest_rel
 
 #: (threshold, stars), the paper's Fig. 4: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001
 STARS = ((0.001, "****"), (0.01, "***"), (0.05, "**"), (0.1, "*"))
+#: the seed-level bootstrap: resamples and the two-sided level of its percentile interval
+RESAMPLES, LEVEL = 2000, 0.95
 
 
 def mean_std(values: Sequence[float]) -> tuple[float, float]:
@@ -40,6 +45,65 @@ def paired(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float]
     if _constant(diffs):
         return _no_spread(diffs[0], float(len(a) - 1))
     return _result(ttest_rel(a, b))
+
+
+def against_constant(a: Sequence[float], value: float) -> tuple[float, float, float]:
+    """One-sample two-sided t-test of ``mean(a) == value``: ``(t, df, p)``; Welch's test when one side has no spread."""
+    if len(a) < 2:
+        raise ValueError("the sample needs at least two values")
+    if _constant(a):
+        return _no_spread(a[0] - value, float(len(a) - 1))
+    return _result(ttest_1samp(a, value))
+
+
+def seed_means(per_seed: Sequence[Sequence[float]]) -> list[float]:
+    """Each training seed's mean over its contexts: the values a seed-level test compares."""
+    return [math.fsum(values) / len(values) for values in per_seed]
+
+
+def seed_welch(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], *, b_fixed: bool = False
+               ) -> tuple[float, float, float] | None:
+    """Welch's test with the training seed as the unit: ``(t, df, p)`` on the per-seed means, or None.
+
+    ``a`` and ``b`` are per-seed arrays over the same contexts. With ``b_fixed`` (a baseline, which is not
+    trained) ``b``'s one mean is a constant and the test is Welch's with that side's variance 0, the
+    one-sample t-test on ``a``'s seeds (df = seeds - 1). None where a side has too few seeds to test.
+    """
+    if b_fixed and len(b) == 1 and len(a) >= 2:
+        return against_constant(seed_means(a), seed_means(b)[0])
+    if len(a) < 2 or len(b) < 2:
+        return None
+    return welch(seed_means(a), seed_means(b))
+
+
+def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], *, rng: np.random.Generator,
+                         resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:
+    """Two-level percentile bootstrap interval of ``mean(seed means of a) - mean(seed means of b)``.
+
+    Each resample draws ``a``'s seeds with replacement, then each drawn seed's contexts with replacement,
+    and the same for ``b`` (in that order: a's seeds, a's contexts, b's seeds, b's contexts, from ``rng``).
+    Shapes: a (S_a, C_a), b (S_b, C_b) -> (low, high)
+    """
+    def resampled(per_seed) -> np.ndarray:  # (resamples,): the mean of each resample's seed means
+        x = np.asarray(per_seed, dtype=float)
+        assert x.ndim == 2, f"per-seed arrays of equal length expected, got shape {x.shape}"
+        seeds = rng.integers(0, x.shape[0], size=(resamples, x.shape[0]))
+        contexts = rng.integers(0, x.shape[1], size=(resamples, *x.shape))
+        return x[seeds[..., None], contexts].mean(axis=(1, 2))
+
+    diffs = resampled(a) - resampled(b)
+    low, high = np.quantile(diffs, [(1 - level) / 2, (1 + level) / 2])
+    return float(low), float(high)
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values, in the given order: the k-th smallest times (m - k + 1), kept monotone."""
+    adjusted = [0.0] * len(pvalues)
+    running = 0.0
+    for rank, i in enumerate(sorted(range(len(pvalues)), key=lambda i: pvalues[i])):
+        running = max(running, min(1.0, (len(pvalues) - rank) * pvalues[i]))
+        adjusted[i] = running
+    return adjusted
 
 
 def _constant(values: Sequence[float]) -> bool:
