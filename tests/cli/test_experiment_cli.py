@@ -29,7 +29,7 @@ def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):
     (["random", "--episodes", "x", "--no-tracking"], ["--episodes", "invalid int value: 'x'"]),
     (["random", "--seed", "-1", "--no-tracking"], ["--seed"]),
     (["random", "--samples", "0", "--no-tracking"], ["--samples must be at least 1"]),
-    (["random", "--scenario", "setting_z", *QUICK], ["setting_z", "setting_a, setting_b, setting_c"]),
+    (["random", "--scenario", "setting_z", *QUICK], ["setting_z", "setting_a, setting_a_30min, setting_b"]),
     (["random", "--out", "a-file/report.json", *QUICK], ["--out", "a-file"]),
     (["random", "--typo", *QUICK], ["unrecognized arguments: --typo"]),
 ])
