@@ -2,9 +2,9 @@
 
 Each AeHRL variant is tested against its HRL and AtHRL ablations (same number of options) and
 against the baselines RA and AtRL. Where a contender has several training seeds the seed is the unit:
-Welch's test on the per-seed mean APS, a two-level bootstrap interval of the difference (seeds, then
-contexts; ``stats.RESAMPLES`` resamples, ``stats.LEVEL`` interval) and Holm's correction over the
-setting's AeHRL comparisons; a baseline (not trained, one report) is a constant there. Welch's and a
+Welch's test on the per-seed mean APS, a two-level bootstrap interval of the difference (seeds and
+the contexts they share; ``stats.RESAMPLES`` resamples, a ``stats.LEVEL`` interval) and Holm's
+correction over the setting's AeHRL comparisons; a baseline (not trained, one report) is a constant there. Welch's and a
 paired t-test on the per-context expected scores stay beside them. Stars (the paper's) follow the
 Holm-corrected seed-level p where the seeds allow a test, the per-context Welch p otherwise, and only
 when AeHRL is ahead. Non-learning references (greedy, local_search) are extra rows with every
@@ -197,9 +197,9 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
              "against its rivals, difference in APS (stars: * p<0.1, ** p<0.05, *** p<0.01, **** p<0.001, only "
              "where AeHRL is ahead). (seeds): the training seed is the unit: Welch's two-sided t-test on the "
              "per-seed mean APS (against a baseline, which is not trained, the one-sample t-test), "
-             f"[low, high] its {level:.0%} two-level bootstrap interval ({resamples} resamples of the seeds, then "
-             "of the contexts within each), Holm p corrected over this table's AeHRL comparisons; the stars "
-             "follow Holm p. (contexts): Welch's two-sided t-test on the per-context scores of all seeds, and "
+             f"[low, high] its {level:.0%} two-level bootstrap interval ({resamples} resamples of the contexts, "
+             "shared by every seed, and of each side's seeds), Holm p corrected over this table's AeHRL "
+             "comparisons; the stars follow Holm p. (contexts): Welch's two-sided t-test on the per-context scores of all seeds, and "
              "paired p, a paired t-test on the same contexts; secondary, starred only where no seed-level test "
              "is possible.", "",
              head, "|" + "---|" * (9 + 2 * len(tests))]

@@ -80,16 +80,22 @@ def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[floa
                          resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:
     """Two-level percentile bootstrap interval of ``mean(seed means of a) - mean(seed means of b)``.
 
-    Each resample draws ``a``'s seeds with replacement, then each drawn seed's contexts with replacement,
-    and the same for ``b`` (in that order: a's seeds, a's contexts, b's seeds, b's contexts, from ``rng``).
-    Shapes: a (S_a, C_a), b (S_b, C_b) -> (low, high)
+    Every seed of both contenders was evaluated on the same contexts, so each resample draws the contexts
+    once (with replacement, shared by every seed of ``a`` and ``b``), then ``a``'s seeds and ``b``'s seeds
+    with replacement, each side on its own; from ``rng`` in that order. Drawing the contexts apart for each
+    seed would treat shared contexts as independent ones and add their whole spread, which the
+    difference on the same contexts does not have, back into the interval.
+    Shapes: a (S_a, C), b (S_b, C) -> (low, high)
     """
-    def resampled(per_seed) -> np.ndarray:  # (resamples,): the mean of each resample's seed means
-        x = np.asarray(per_seed, dtype=float)
-        assert x.ndim == 2, f"per-seed arrays of equal length expected, got shape {x.shape}"
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
+        raise ValueError(f"per-seed arrays over the same contexts expected, got shapes {a.shape} and {b.shape}")
+    contexts = rng.integers(0, a.shape[1], size=(resamples, a.shape[1]))
+
+    def resampled(x: np.ndarray) -> np.ndarray:  # (resamples,): the mean of each resample's seed means
+        per_seed = x[:, contexts].mean(axis=2).T  # (resamples, S): each seed on the resampled contexts
         seeds = rng.integers(0, x.shape[0], size=(resamples, x.shape[0]))
-        contexts = rng.integers(0, x.shape[1], size=(resamples, *x.shape))
-        return x[seeds[..., None], contexts].mean(axis=(1, 2))
+        return np.take_along_axis(per_seed, seeds, axis=1).mean(axis=1)
 
     diffs = resampled(a) - resampled(b)
     low, high = np.quantile(diffs, [(1 - level) / 2, (1 + level) / 2])

@@ -69,23 +69,21 @@ def test_holm_by_hand(p, adjusted):
 # --------------------------------------------------------------------------- two-level bootstrap
 
 def _reference_interval(a, b, seed, resamples, level):
-    """The same draws as the module (a's seeds, a's contexts, b's seeds, b's contexts), aggregated in loops."""
+    """The same draws as the module (the contexts, a's seeds, b's seeds), aggregated in loops."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     rng = np.random.default_rng(seed)
-    means = []
-    for x in (np.asarray(a, dtype=float), np.asarray(b, dtype=float)):
-        n_seeds, n_contexts = x.shape
-        seeds = rng.integers(0, n_seeds, size=(resamples, n_seeds))
-        contexts = rng.integers(0, n_contexts, size=(resamples, n_seeds, n_contexts))
-        means.append([np.mean([np.mean(x[seeds[r, k]][contexts[r, k]]) for k in range(n_seeds)])
-                      for r in range(resamples)])
-    diffs = np.subtract(*means)
+    contexts = rng.integers(0, a.shape[1], size=(resamples, a.shape[1]))
+    seeds = [rng.integers(0, x.shape[0], size=(resamples, x.shape[0])) for x in (a, b)]
+    diffs = [np.mean([np.mean(a[k][contexts[r]]) for k in seeds[0][r]])
+             - np.mean([np.mean(b[k][contexts[r]]) for k in seeds[1][r]]) for r in range(resamples)]
     return tuple(np.percentile(diffs, [50 * (1 - level), 50 * (1 + level)]))
 
 
 def _noisy(n_seeds, n_contexts, shift, seed):
+    """Per-seed scores on shared contexts (spread 30): a shift, seed noise (0.2), seed x context noise (5)."""
+    contexts = np.random.default_rng(0).normal(100.0, 30.0, n_contexts)
     rng = np.random.default_rng(seed)
-    contexts = rng.normal(100.0, 30.0, n_contexts)
-    return [list(contexts + shift + rng.normal(0.0, 1.0) + rng.normal(0.0, 5.0, n_contexts)) for _ in range(n_seeds)]
+    return [list(contexts + shift + rng.normal(0.0, 0.2) + rng.normal(0.0, 5.0, n_contexts)) for _ in range(n_seeds)]
 
 
 def test_bootstrap_matches_a_direct_reimplementation():
@@ -107,6 +105,17 @@ def test_bootstrap_contains_the_estimate_and_narrows():
     assert high - low < wide / 2  # 25 times the contexts: the context level's share shrinks ~5-fold
 
 
+def test_bootstrap_keeps_the_contexts_shared():
+    # B is A minus 20 on every context of every seed: the contexts' spread (std ~ 240) cancels, as in the
+    # seed-level test, and only the seeds' spread is left: each side's drawn seeds average within +-1
+    a = [[c + offset for c in [100.0, 300.0, 500.0, 700.0]] for offset in (20.0, 21.0, 19.0)]
+    b = [[v - 20.0 for v in seed] for seed in a]
+    low, high = bootstrap_difference(a, b, rng=np.random.default_rng(0))
+    assert 18.0 <= low < 20.0 < high <= 22.0
+    with pytest.raises(ValueError, match="same contexts"):
+        bootstrap_difference(a, [seed[:3] for seed in b], rng=np.random.default_rng(0))
+
+
 def test_bootstrap_of_a_model_against_itself_is_around_zero():
     a = _noisy(5, 40, 0.0, 5)
     low, high = bootstrap_difference(a, a, rng=np.random.default_rng(11))
@@ -117,8 +126,8 @@ def test_bootstrap_of_a_model_against_itself_is_around_zero():
 # --------------------------------------------------------------------------- compare() end to end
 
 CONTEXTS = [100.0, 300.0, 500.0, 700.0]  # a wide spread between contexts, as in the real settings
-#: per-seed offsets over the contexts: AeHRL4 leads HRL4 by 20 on every seed, trails AtRL by 5 on average
-OFFSETS = {"AeHRL4": [20.0, 21.0, 19.0], "HRL4": [0.0, 1.0, -1.0], "AtRL": [40.0, 10.0, 25.0]}
+#: per-seed offsets over the contexts: AeHRL4 leads HRL4 by 20 on every seed, trails AtRL by 25 (also significant)
+OFFSETS = {"AeHRL4": [20.0, 21.0, 19.0], "HRL4": [0.0, 1.0, -1.0], "AtRL": [45.0, 40.0, 50.0]}
 RA = [10.0, 20.0, 30.0, 40.0]
 
 
@@ -159,16 +168,17 @@ def test_compare_tests_seeds_not_contexts(tmp_path):
         assert tests[other]["p"] == pytest.approx(pooled.pvalue, rel=1e-10)  # per-context: secondary
     ref_ra = scipy_stats.ttest_1samp(means["AeHRL4"], np.mean(RA))
     assert tests["RA"]["seed_p"] == pytest.approx(ref_ra.pvalue, rel=1e-10) and tests["RA"]["seeds"] == (3, 1)
-    assert tests["HRL4"]["seed_diff"] == pytest.approx(20.0) and tests["AtRL"]["seed_diff"] == pytest.approx(-5.0)
+    assert tests["HRL4"]["seed_diff"] == pytest.approx(20.0) and tests["AtRL"]["seed_diff"] == pytest.approx(-25.0)
     # the contexts' spread (std ~ 240) hides a lead of 20 from the per-context test; the seeds show it
     assert tests["HRL4"]["p"] > 0.5 and tests["HRL4"]["seed_p"] < 1e-3
-    family = [tests[o]["seed_p"] for o in ("RA", "AtRL", "HRL4")]  # HRL4 smallest, then RA, then AtRL
+    family = [tests[o]["seed_p"] for o in ("RA", "AtRL", "HRL4")]  # RA smallest, then HRL4, then AtRL
     order = np.argsort(family)
     by_hand = np.maximum.accumulate([family[i] * (3 - k) for k, i in enumerate(order)])
     for k, i in enumerate(order):
         assert tests[("RA", "AtRL", "HRL4")[i]]["p_holm"] == pytest.approx(min(1.0, by_hand[k]), rel=1e-12)
     assert tests["HRL4"]["stars"] == stars(tests["HRL4"]["p_holm"]) == "****"
-    assert tests["RA"]["stars"] == "****" and tests["AtRL"]["stars"] == ""  # AtRL ahead: no stars
+    assert tests["AtRL"]["p_holm"] < 0.1 and tests["AtRL"]["stars"] == ""  # significant, but AtRL is ahead
+    assert tests["RA"]["stars"] == "****"
     for other in ("RA", "AtRL", "HRL4"):
         low, high = tests[other]["ci"]
         assert low < tests[other]["seed_diff"] < high
