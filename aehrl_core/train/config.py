@@ -18,6 +18,9 @@ class ImitationConfig(StrictModel):
     budget: int | None = Field(500, ge=1)  #: the teacher's simulation budget per plan
     steps: int = Field(2, ge=1, le=1000)  #: gradient steps per warm-start iteration
     minibatch: int = Field(128, ge=1, le=1_000_000)  #: teacher plans per gradient step
+    #: a folder keeping the teacher's plans: runs of the same seed and scenario (every model of a demo or a
+    #: sweep) ask the teacher once; the plans, and so the results, are the same with or without it
+    cache: str | None = None
 
 
 class PPOConfig(StrictModel):

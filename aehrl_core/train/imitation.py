@@ -11,17 +11,23 @@ vectorised pass PPO's update uses). PPO continues from there on fresh contexts. 
 
 The teacher runs in the trainer's simulator workers. Its seeds and the minibatch draws come from the
 trainer's streams, and the buffer is part of the trainer's state: a resumed run goes on identically.
+The teacher's plans depend on the scenario, the seed and the iteration, never on the policy: with
+``cache: DIR`` they are kept there (``.npz``, loaded without pickle) and every later run of the same
+seed, whatever its model, reads them instead of searching again.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import torch
 
+from aehrl_core.files import atomic_write
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train import rollout
 from aehrl_core.train.config import ImitationConfig
@@ -36,6 +42,11 @@ def teach(scenario, jobs: Sequence[tuple[ContextKey, str, int | None, int]]) -> 
         plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget)
         out.append(scenario.check(plan, context).choice)
     return out
+
+
+def _save(path: str, arrays: dict[str, np.ndarray]) -> None:
+    with open(path, "wb") as fh:  # a file object: given a name, numpy would add ".npz" to it
+        np.savez(fh, **arrays)
 
 
 def _teach_in_worker(jobs):
@@ -56,7 +67,7 @@ class Imitation:
         t0 = time.perf_counter()
         seeds = self.rng.integers(0, 2**31, len(keys)).tolist()
         jobs = [(k, cfg.teacher, cfg.budget, s) for k, s in zip(keys, seeds)]
-        taught = trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+        taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
         self.indices += [k[2] for k in keys]
         for choice in taught:
@@ -90,6 +101,20 @@ class Imitation:
                 "imitation/teacher_score_mean": float(np.mean([r.score for r in teacher])),
                 "imitation/nll_per_poi": nll, "imitation/buffer": float(len(self.indices)),
                 "time/teacher_s": t1 - t0, "time/rollout_s": t2 - t1, "time/update_s": t3 - t2}
+
+    def _taught(self, trainer, jobs: list) -> list[dict[str, np.ndarray]]:
+        """The teacher's plans of ``jobs``: from the cache when it has them, else searched (and cached)."""
+        if self.config.cache is None:
+            return trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+        what = json.dumps([trainer.scenario.config.model_dump(mode="json"), jobs,
+                           trainer.scenario.plugins.distributions()], sort_keys=True)
+        path = Path(self.config.cache) / f"teacher-{hashlib.sha256(what.encode()).hexdigest()[:32]}.npz"
+        if path.is_file():
+            with np.load(path, allow_pickle=False) as saved:
+                return [{f: saved[f][n] for f in saved.files} for n in range(len(jobs))]
+        taught = trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+        atomic_write(path, lambda tmp: _save(tmp, {f: np.stack([t[f] for t in taught]) for f in taught[0]}))
+        return taught
 
     # -- state ------------------------------------------------------------------------------
     def state_dict(self) -> dict:

@@ -61,9 +61,22 @@ def parse_overrides(items: list[str] | None) -> dict[str, Any]:
 
 
 def resolve_trainer(kind: str, params: Mapping[str, Any], overrides: Mapping[str, Any], plugins) -> tuple[Any, Any]:
-    """The trainer class and its config: a hierarchy's ``trainer:`` parameters with command-line overrides."""
+    """The trainer class and its config: a hierarchy's ``trainer:`` parameters with command-line overrides.
+
+    A dotted key sets one entry of a block and keeps the rest: ``imitation.cache=DIR``.
+    """
     cls = plugins.trainers.get(kind)
-    return cls, validate(cls.Config, Document({**params, **overrides}, "command line (--set/--iterations)", None))
+    merged = copy.deepcopy(dict(params))
+    for key, value in overrides.items():
+        *blocks, last = key.split(".")
+        node = merged
+        for block in blocks:
+            node = node.setdefault(block, {})
+            if not isinstance(node, dict):
+                raise ConfigError(f"'{block}' is not a block of settings, so '{key}' cannot set inside it",
+                                  source="--set")
+        node[last] = value
+    return cls, validate(cls.Config, Document(merged, "command line (--set/--iterations)", None))
 
 
 def _default_out(hierarchy: HierarchyConfig, scenario: Scenario, seed: int) -> Path:

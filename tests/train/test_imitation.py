@@ -10,12 +10,15 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.config.hierarchy import load_hierarchy
+from aehrl_core.errors import ConfigError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import build_policy
 from aehrl_core.plugins import default_plugins
+import aehrl_core.train.imitation as imitation_module
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.imitation import teach
 from aehrl_core.train.rollout import Scorer
+from aehrl_core.train.run import resolve_trainer
 from aehrl_core.train.trainer import PPOTrainer
 from helpers import ROOT
 
@@ -79,3 +82,37 @@ def test_a_resumed_warm_start_goes_on_as_an_uninterrupted_one(one_torch_thread):
     second.load_state_dict(torch.load(buffer, weights_only=True))
     got += [_untimed(second.iteration()) for _ in range(3)]
     assert got == want
+
+
+def test_the_teacher_cache_gives_the_same_run_without_asking_the_teacher_again(tmp_path, one_torch_thread,
+                                                                                 monkeypatch):
+    imitation = {"iterations": 2, "teacher": "local_search", "budget": 20, "steps": 1, "minibatch": 4}
+    plain = _trainer(imitation)
+    want = [_untimed(plain.iteration()) for _ in range(2)]
+    cached = {**imitation, "cache": str(tmp_path / "teacher")}
+    first = _trainer(cached)
+    assert [_untimed(first.iteration()) for _ in range(2)] == want
+    assert len(list((tmp_path / "teacher").glob("teacher-*.npz"))) == 2  # one file per iteration's contexts
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the teacher was asked again")
+
+    monkeypatch.setattr(imitation_module, "teach", no_search)
+    second = _trainer(cached)
+    assert [_untimed(second.iteration()) for _ in range(2)] == want
+    # another seed's contexts are not in the cache: it asks the teacher
+    with pytest.raises(AssertionError, match="asked again"):
+        _trainer(cached, seed=4).iteration()
+
+
+def test_a_dotted_override_sets_one_entry_of_a_block_and_keeps_the_rest():
+    plugins = default_plugins()
+    params = {"iterations": 10, "imitation": {"iterations": 4, "budget": 50}}
+    _, config = resolve_trainer("ppo", params, {"imitation.cache": "here", "lr": 1e-3}, plugins)
+    assert (config.imitation.iterations, config.imitation.budget, config.imitation.cache) == (4, 50, "here")
+    assert (config.iterations, config.lr) == (10, 1e-3)
+    assert params == {"iterations": 10, "imitation": {"iterations": 4, "budget": 50}}  # the hierarchy's own
+    _, config = resolve_trainer("ppo", {}, {"imitation.iterations": 2}, plugins)
+    assert (config.imitation.iterations, config.imitation.budget) == (2, 500)  # the block's defaults for the rest
+    with pytest.raises(ConfigError, match="'lr' is not a block"):
+        resolve_trainer("ppo", {"lr": 1e-3}, {"lr.x": 1}, plugins)

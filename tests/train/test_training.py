@@ -88,6 +88,10 @@ def test_train_refuses_bad_input_and_overwriting(tmp_path, capsys, one_torch_thr
                                    "--no-tracking"), "--set", "lr")
     assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lrr=1", "--out", tmp_path / "x",
                                    "--no-tracking"), "lrr", "unknown key")
+    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "imitation.budgt=1", "--out", tmp_path / "x",
+                                   "--no-tracking"), "imitation.budgt", "unknown key")
+    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lr.x=1", "--out", tmp_path / "x",
+                                   "--no-tracking"), "lr", "valid number")
     assert_one_line_error(run_main(capsys, "train", "aehrl9", "--out", tmp_path / "x", "--no-tracking"), "no such file")
     assert_one_line_error(run_main(capsys, "train", "aehrl4", "--tracking-uri", str(tmp_path / "mlruns"), "--out",
                                    tmp_path / "x"), "file store is not supported")
