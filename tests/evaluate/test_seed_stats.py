@@ -58,7 +58,7 @@ def test_a_baseline_is_a_constant_one_sample_test():
 @pytest.mark.parametrize("p, adjusted", [
     ([0.01, 0.04, 0.03], [0.03, 0.06, 0.06]),
     ([0.001, 0.2, 0.03, 0.04], [0.004, 0.2, 0.09, 0.09]),  # 0.04 x 2 = 0.08 is raised to 0.09 (monotone)
-    ([0.5, 0.6], [1.0, 1.0]),  # capped at 1
+    ([0.6, 0.7], [1.0, 1.0]),  # capped at 1
     ([0.02], [0.02]),
     ([], []),
 ])
@@ -126,8 +126,9 @@ def test_bootstrap_of_a_model_against_itself_is_around_zero():
 # --------------------------------------------------------------------------- compare() end to end
 
 CONTEXTS = [100.0, 300.0, 500.0, 700.0]  # a wide spread between contexts, as in the real settings
-#: per-seed offsets over the contexts: AeHRL4 leads HRL4 by 20 on every seed, trails AtRL by 25 (also significant)
-OFFSETS = {"AeHRL4": [20.0, 21.0, 19.0], "HRL4": [0.0, 1.0, -1.0], "AtRL": [45.0, 40.0, 50.0]}
+#: per-seed offsets over the contexts: AeHRL4 leads HRL4 by 20 (seed p = 0.0096, *** before Holm's correction,
+#: ** after it), trails AtRL by 25 (p = 0.011: significant, but behind)
+OFFSETS = {"AeHRL4": [20.0, 21.0, 19.0], "HRL4": [0.0, 4.0, -4.0], "AtRL": [45.0, 40.0, 50.0]}
 RA = [10.0, 20.0, 30.0, 40.0]
 
 
@@ -158,7 +159,7 @@ def _reports(tmp_path, seeds=3):
 def test_compare_tests_seeds_not_contexts(tmp_path):
     done = compare(_reports(tmp_path), tmp_path / "out", seed=3)["setting_a"]
     tests = next(r for r in done["rows"] if r["model"] == "AeHRL4")["tests"]
-    means = {label: [np.mean(s) for s in _per_seed(label)] for label in OFFSETS}  # 420/421/419, 400/401/399, ...
+    means = {label: [np.mean(s) for s in _per_seed(label)] for label in OFFSETS}  # 420/421/419, 400/404/396, 445/440/450
     assert means["AeHRL4"] == [420.0, 421.0, 419.0]
     for other in ("HRL4", "AtRL"):
         ref = scipy_stats.ttest_ind(means["AeHRL4"], means[other], equal_var=False)
@@ -170,13 +171,14 @@ def test_compare_tests_seeds_not_contexts(tmp_path):
     assert tests["RA"]["seed_p"] == pytest.approx(ref_ra.pvalue, rel=1e-10) and tests["RA"]["seeds"] == (3, 1)
     assert tests["HRL4"]["seed_diff"] == pytest.approx(20.0) and tests["AtRL"]["seed_diff"] == pytest.approx(-25.0)
     # the contexts' spread (std ~ 240) hides a lead of 20 from the per-context test; the seeds show it
-    assert tests["HRL4"]["p"] > 0.5 and tests["HRL4"]["seed_p"] < 1e-3
+    assert tests["HRL4"]["p"] > 0.5 and tests["HRL4"]["seed_p"] == pytest.approx(0.009642, rel=1e-3)
     family = [tests[o]["seed_p"] for o in ("RA", "AtRL", "HRL4")]  # RA smallest, then HRL4, then AtRL
     order = np.argsort(family)
     by_hand = np.maximum.accumulate([family[i] * (3 - k) for k, i in enumerate(order)])
     for k, i in enumerate(order):
         assert tests[("RA", "AtRL", "HRL4")[i]]["p_holm"] == pytest.approx(min(1.0, by_hand[k]), rel=1e-12)
-    assert tests["HRL4"]["stars"] == stars(tests["HRL4"]["p_holm"]) == "****"
+    assert tests["HRL4"]["p_holm"] == pytest.approx(2 * tests["HRL4"]["seed_p"])  # second smallest of three
+    assert tests["HRL4"]["stars"] == stars(tests["HRL4"]["p_holm"]) == "**" and stars(tests["HRL4"]["seed_p"]) == "***"
     assert tests["AtRL"]["p_holm"] < 0.1 and tests["AtRL"]["stars"] == ""  # significant, but AtRL is ahead
     assert tests["RA"]["stars"] == "****"
     for other in ("RA", "AtRL", "HRL4"):
@@ -184,7 +186,7 @@ def test_compare_tests_seeds_not_contexts(tmp_path):
         assert low < tests[other]["seed_diff"] < high
     md = done["markdown"]
     row = md.split("\n| AeHRL4 |")[1].split("\n")[0]
-    assert f"+20.0 **** [{tests['HRL4']['ci'][0]:+.1f}, {tests['HRL4']['ci'][1]:+.1f}] (Holm p=" in row
+    assert f"+20.0 ** [{tests['HRL4']['ci'][0]:+.1f}, {tests['HRL4']['ci'][1]:+.1f}] (Holm p=" in row
     assert "3 vs 3 seeds" in row and "3 vs 1 seeds" in row and ONE_SEED not in row
     assert f"+20.0 (p={tests['HRL4']['p']:.2g}, paired p=" in row  # per-context cell, without the stars
     assert "| vs RA (seeds) |" in md and "| vs RA (contexts) |" in md and "95% two-level bootstrap" in md
@@ -193,7 +195,7 @@ def test_compare_tests_seeds_not_contexts(tmp_path):
     assert table["AeHRL4"]["seeds"] == "3" and table["RA"]["seeds"] == "1"
     assert float(table["AeHRL4"]["p_holm_vs_HRL4"]) == pytest.approx(tests["HRL4"]["p_holm"])
     assert float(table["AeHRL4"]["ci_low_vs_AtRL"]) == pytest.approx(tests["AtRL"]["ci"][0])
-    assert table["AeHRL4"]["stars_vs_HRL4"] == "****" and table["HRL4"]["p_holm_vs_RA"] == ""
+    assert table["AeHRL4"]["stars_vs_HRL4"] == "**" and table["HRL4"]["p_holm_vs_RA"] == ""
 
 
 def test_the_bootstrap_seed_is_threaded(tmp_path):
