@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
-from helpers import EXAMPLES, GATE_PLUGIN
+from helpers import EXAMPLES, GATE_PLUGIN, with_gate_plugin
 
 
 @pytest.fixture(scope="session")
@@ -68,3 +69,22 @@ def gated_trainer(monkeypatch):
     default_plugins.cache_clear()
     yield
     default_plugins.cache_clear()  # the next caller builds the plugins again, without it
+
+
+@pytest.fixture(scope="module")
+def local_ray():
+    """Ray in this process for a module's sweeps, on one CPU (one worker process, which imports torch once):
+    the suite's other worker has the machine's other core. The gated test trainer is on its workers' path."""
+    import ray
+
+    previous = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = with_gate_plugin()  # Ray's workers inherit it: the gated trainer is theirs too
+    try:
+        ray.init(num_cpus=1, include_dashboard=False, log_to_driver=False)
+    finally:
+        if previous is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = previous
+    yield ray
+    ray.shutdown()

@@ -47,3 +47,20 @@ def run_main(capsys, *args: str) -> subprocess.CompletedProcess:
 def with_gate_plugin() -> str:
     """``PYTHONPATH`` with the gated test trainer (tests/data/plugins/gate) on it."""
     return os.pathsep.join(filter(None, [str(GATE_PLUGIN), os.environ.get("PYTHONPATH")]))
+
+
+def sweep_runs(uri: str, sweep_name: str | None, kind: str) -> list:
+    """The runs of one kind in the store, of one sweep (tagged), or all of them (``sweep_name=None``)."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    experiment = client.get_experiment_by_name("aehrl")
+    which = f"tags.`aehrl.sweep` = '{sweep_name}' and " if sweep_name else ""
+    return client.search_runs([experiment.experiment_id], which + f"tags.`aehrl.kind` = '{kind}'")
+
+
+def metric_steps(uri: str, run_id: str, key: str = "train/score_mean") -> list[int]:
+    """The steps at which ``run_id`` logged ``key``, sorted (a lost or doubled one shows)."""
+    from mlflow.tracking import MlflowClient
+
+    return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))

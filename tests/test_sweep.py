@@ -1,23 +1,18 @@
-"""``aehrl sweep``: the grid on Ray, one MLflow store written concurrently, kill-and-rerun, failing cells."""
+"""``aehrl sweep``: the grid on Ray, one MLflow store written concurrently, failing cells (kill-and-rerun:
+test_sweep_kill.py)."""
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import signal
-import subprocess
-import time
+import sys
 from pathlib import Path
 
-import psutil
 import pytest
 
 from aehrl_core.config.sweep import load_sweep, plan_cells
 from aehrl_core.errors import AehrlError, ConfigError
-from aehrl_core.guard import running
-from aehrl_core.train import checkpoint as ck
-from helpers import AEHRL, ROOT, assert_one_line_error, run_cli, with_gate_plugin
+from helpers import ROOT, assert_one_line_error, metric_steps, run_main, sweep_runs
 
 SMOKE = ROOT / "experiments" / "smoke.yaml"
 DATA = ROOT / "tests" / "data" / "sweep"
@@ -41,6 +36,7 @@ def test_experiment_files_are_sweeps_and_paper_is_the_full_grid(tmp_path):
     assert len(cells) == 10 * 3 * len(config.grid.seeds) + 9
     assert all(c.trainer["workers"] == 0 and c.trainer["threads"] == 1 for c in cells if c.kind == "train")
     assert len({c.out for c in cells}) == len(cells)  # every cell has its own fixed folder
+    assert all(c.pictures for c in cells)  # evaluation.pictures defaults to true
 
 
 GOOD = """name: s
@@ -61,6 +57,7 @@ evaluation: {episodes: 5, baselines: [random]}
     ("evaluation:", "trainer: {workers: 2}\nevaluation:", "6:20 trainer.workers", "workers must be 0"),
     ("evaluation:", "trainer: {lr: -1}\nevaluation:", "6:15 trainer.lr", "greater than 0"),
     ("{episodes: 5,", "{episodes: 1,", "6:24 evaluation.episodes", "greater than or equal to 2"),
+    ("{episodes: 5,", "{episodes: 5, pictures: maybe,", "6:37 evaluation.pictures", "valid boolean"),
 ])
 def test_bad_sweep_files_point_at_the_line(tmp_path, old, new, where, message):
     path = tmp_path / "bad.yaml"
@@ -70,15 +67,12 @@ def test_bad_sweep_files_point_at_the_line(tmp_path, old, new, where, message):
     assert f"{path}:{where}" in str(err.value) and message in str(err.value)
 
 
-def test_sweep_command_errors_in_one_line(tmp_path):
+def test_sweep_command_errors_in_one_line(tmp_path, capsys, monkeypatch):
     path = tmp_path / "bad.yaml"
     path.write_text(GOOD.replace("seeds: [0]", "seeds: [-1]"))
-    assert_one_line_error(run_cli("sweep", path), f"{path}:5:11 grid.seeds[0]")
-    fake = tmp_path / "no_ray" / "ray"  # ray that cannot be imported: the extra is not installed
-    fake.mkdir(parents=True)
-    (fake / "__init__.py").write_text("raise ImportError('No module named ray')\n")
-    assert_one_line_error(run_cli("sweep", SMOKE, env={"PYTHONPATH": str(fake.parent)}),
-                          "Ray", "pip install -e '.[ray]'")
+    assert_one_line_error(run_main(capsys, "sweep", path), f"{path}:5:11 grid.seeds[0]")
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails: the extra is not installed
+    assert_one_line_error(run_main(capsys, "sweep", SMOKE), "Ray", "pip install -e '.[ray]'")
 
 
 # --- comparison: several seeds of one model are pooled ---------------------------------------------------
@@ -122,98 +116,6 @@ def _store(_migrated_store, folder: Path) -> str:
     return f"sqlite:///{folder / 'mlflow.db'}"
 
 
-def _runs(uri, sweep_name, kind):
-    """The runs of one kind in the store, of one sweep (tagged), or all of them (``sweep_name=None``)."""
-    from mlflow.tracking import MlflowClient
-
-    client = MlflowClient(uri)
-    experiment = client.get_experiment_by_name("aehrl")
-    which = f"tags.`aehrl.sweep` = '{sweep_name}' and " if sweep_name else ""
-    return client.search_runs([experiment.experiment_id], which + f"tags.`aehrl.kind` = '{kind}'")
-
-
-def _steps(uri, run_id, key="train/score_mean"):
-    from mlflow.tracking import MlflowClient
-
-    return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))
-
-
-@pytest.fixture(scope="module")
-def local_ray():
-    import ray
-
-    previous = os.environ.get("PYTHONPATH")
-    os.environ["PYTHONPATH"] = with_gate_plugin()  # Ray's workers inherit it: the gated trainer is theirs too
-    try:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    finally:
-        if previous is None:
-            del os.environ["PYTHONPATH"]
-        else:
-            os.environ["PYTHONPATH"] = previous
-    yield ray
-    ray.shutdown()
-
-
-def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, mlflow_store, request):
-    from aehrl_core.sweep import sweep
-
-    uri = mlflow_store()
-    out = tmp_path / "sweeps" / "kill"
-    short, long = out / "cells" / "hrl2-setting_a-s0", out / "cells" / "atrl-setting_a-s0"
-    gate = tmp_path / "gate"  # the long cell stops after iteration 4 until gate/open exists (never, here)
-    gate.mkdir()
-    args = [*AEHRL, "sweep", str(DATA / "kill.yaml"), "--tracking-uri", uri, "--max-concurrent", "2"]
-    env = {**os.environ, "MPLBACKEND": "Agg", "AEHRL_TEST_GATE": str(gate), "PYTHONPATH": with_gate_plugin()}
-    driver = subprocess.Popen(args, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 240
-    while time.time() < deadline:  # one cell finished, the other waits at its gate after 2 checkpoints
-        if (out / "reports" / "setting_a" / f"{short.name}.json").exists() and (gate / "reached").exists():
-            break
-        if driver.poll() is not None:
-            pytest.fail(f"the sweep ended before it could be interrupted: {driver.communicate()}")
-        time.sleep(0.2)
-    else:
-        driver.kill()
-        pytest.fail(f"no finished cell in time: {driver.communicate()}")
-    started = psutil.Process(driver.pid).children(recursive=True)  # Ray's, its workers, the MLflow server, the guard
-    assert started
-    driver.send_signal(signal.SIGKILL)
-    driver.communicate(timeout=60)
-    deadline = time.time() + 60
-    while running(started) and time.time() < deadline:
-        time.sleep(0.5)
-    assert not running(started), [" ".join(p.cmdline())[:100] for p in running(started)]
-
-    finished = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")}
-    assert list(finished) == [short.name]
-    trained = {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "train")}
-    interrupted_run = ck.load_meta(long / "model")["tracking"]["run_id"]
-    assert _steps(uri, interrupted_run) == list(range(4))  # logged up to its last checkpoint, no further
-
-    short_report = (out / "reports" / "setting_a" / f"{short.name}.json").read_bytes()
-    (gate / "open").touch()
-    request.getfixturevalue("gated_trainer")  # this process validates the sweep: it needs the trainer
-    request.getfixturevalue("local_ray")  # re-run the same sweep, store and folder (here, on the tests' Ray)
-    rerun = sweep(DATA / "kill.yaml", tracking_uri=uri, out=out, progress=False)
-    assert not rerun.failed
-    summary = json.loads((out / "sweep.json").read_text())["cells"]
-    assert summary[short.name]["status"] == "done before" and summary[long.name]["status"] == "finished"
-    assert (out / "reports" / "setting_a" / f"{short.name}.json").read_bytes() == short_report  # its numbers kept
-    assert {r.data.tags["aehrl.cell"]: r.info.run_id for r in _runs(uri, "kill", "evaluation")
-            if r.data.tags["aehrl.cell"] == short.name} == finished  # not evaluated again
-    trains = _runs(uri, "kill", "train")
-    assert sorted(r.data.tags["aehrl.cell"] for r in trains) == sorted([short.name, long.name])
-    assert len(_runs(uri, None, "train")) == 2  # no second training run anywhere in the store
-    by_cell = {r.data.tags["aehrl.cell"]: r for r in trains}
-    assert by_cell[short.name].info.run_id == trained[short.name]
-    assert by_cell[long.name].info.run_id == interrupted_run  # resumed from its checkpoint, the same run
-    assert all(r.info.status == "FINISHED" for r in trains)
-    assert _steps(uri, interrupted_run) == list(range(6))  # every iteration logged exactly once
-    report = (out / "compare" / "setting_a" / "comparison.md").read_text()
-    assert "| HRL2 | 1 |" in report and "| AtRL | 1 |" in report
-
-
 @pytest.fixture(scope="module")
 def served_store(_migrated_store, tmp_path_factory):
     """``(sqlite URI, server URL)``: one SQLite store behind one tracking server, as a sweep sets it up,
@@ -229,21 +131,28 @@ def served_store(_migrated_store, tmp_path_factory):
 
 
 def test_smoke_sweep_writes_every_run_once_to_one_sqlite_store(tmp_path, served_store, local_ray):
+    from mlflow.tracking import MlflowClient
+
     from aehrl_core.sweep import sweep
 
     uri, url = served_store
-    result = sweep(SMOKE, tracking_uri=url, out=tmp_path / "out", progress=False)
+    smoke = tmp_path / "smoke.yaml"  # the smoke sweep without its pictures (drawn in test_mlflow_server.py)
+    smoke.write_text(SMOKE.read_text().replace("\nevaluation:\n", "\nevaluation:\n  pictures: false\n", 1))
+    result = sweep(smoke, tracking_uri=url, out=tmp_path / "out", progress=False)
     assert not result.failed, result.failed
     train_cells = [f"{m}-setting_a-s{s}" for m in ("hrl2", "atrl") for s in (0, 1)]
-    trains = _runs(uri, "smoke", "train")
+    trains = sweep_runs(uri, "smoke", "train")
     assert sorted(r.data.tags["aehrl.cell"] for r in trains) == sorted(train_cells)  # one each, no duplicate
     for run in trains:
         assert run.info.status == "FINISHED"
-        assert _steps(uri, run.info.run_id) == [0, 1, 2, 3]  # no lost (or doubled) metrics
-    evaluations = _runs(uri, "smoke", "evaluation")
+        assert metric_steps(uri, run.info.run_id) == [0, 1, 2, 3]  # no lost (or doubled) metrics
+    evaluations = sweep_runs(uri, "smoke", "evaluation")
     assert sorted(r.data.tags["aehrl.cell"] for r in evaluations) == sorted(
         train_cells + ["random-setting_a", "greedy-setting_a"])
     assert all(r.info.status == "FINISHED" and "eval/aps" in r.data.metrics for r in evaluations)
+    client = MlflowClient(url)
+    for run in evaluations:  # evaluation.pictures: false, so the report and nothing else
+        assert [a.path for a in client.list_artifacts(run.info.run_id)] == ["evaluation.json"]
     report = (tmp_path / "out" / "compare" / "setting_a" / "comparison.md").read_text()
     for row in ("| HRL2 | 2 |", "| AtRL | 2 |", "| RA | 1 |", "| greedy | 1 |"):
         assert row in report
@@ -259,7 +168,7 @@ def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, served_store
     assert f"{DATA / 'broken.yaml'}:7:21 options[0].encoder.type: unknown encoder 'transformer_xl'" in broken.error
     trace = (tmp_path / "out" / "cells" / broken.cell / "error.txt").read_text()  # the whole remote traceback
     assert "in load_hierarchy" in trace and "\x1b[" not in trace
-    assert [r.data.tags["aehrl.cell"] for r in _runs(uri, "broken", "evaluation")] == [good.cell]
+    assert [r.data.tags["aehrl.cell"] for r in sweep_runs(uri, "broken", "evaluation")] == [good.cell]
     assert "| HRL2 | 1 |" in (tmp_path / "out" / "compare" / "setting_a" / "comparison.md").read_text()
     summary = json.loads((tmp_path / "out" / "sweep.json").read_text())
     assert summary["cells"][broken.cell]["error"] == broken.error

@@ -59,6 +59,8 @@ class EvaluationConfig(StrictModel):
     seed: int = Field(0, ge=0, description="evaluation stream seed")
     baselines: list[str] = Field(default_factory=list, description="random, greedy, local_search@BUDGET, ...: "
                                                                    "one cell per baseline and setting")
+    pictures: bool = Field(True, description="log each evaluation run's pictures (timeline, map, attention) to "
+                                             "MLflow; false skips drawing them")
 
 
 class SweepConfig(StrictModel):
@@ -192,6 +194,7 @@ class Cell:
     trainer_type: str = "ppo"
     trainer: dict[str, Any] = field(default_factory=dict)
     baseline: str | None = None
+    pictures: bool = True  #: the evaluation runs' pictures logged to MLflow
 
     @property
     def kind(self) -> str:
@@ -205,7 +208,8 @@ def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None) -> l
     for name in config.grid.scenarios:
         scenario = load_scenario_config(scenario_file(name, base), plugins)
         common = {"setting": scenario.name, "scenario": scenario.model_dump(mode="json"),
-                  "episodes": config.evaluation.episodes, "eval_seed": config.evaluation.seed}
+                  "episodes": config.evaluation.episodes, "eval_seed": config.evaluation.seed,
+                  "pictures": config.evaluation.pictures}
         for entry in config.grid.hierarchies:
             path = hierarchy_file(entry.hierarchy, base)
             text = path.read_text(encoding="utf-8")

@@ -37,7 +37,7 @@ def run_cell(cell: Cell, tracking_uri: str, sweep_name: str) -> dict[str, Any]:
         [spec], scenario, episodes=cell.episodes, seed=cell.eval_seed, out=path, workers=0, tracking=False,
         progress=False)
     report.pop("path", None)
-    ids = log_evaluation(report, path, scenario, tracking_uri)
+    ids = log_evaluation(report, path, scenario, tracking_uri, pictures=cell.pictures)
     tracker = Tracker(tracking_uri)
     for run_id in ids:  # last: a cell counts as done once its evaluation run carries these tags
         tracker.set_tags(tags, run_id)

@@ -9,5 +9,5 @@ grid:
   seeds: [0]
 trainer: {type: gated, gate_at: 4, batch_contexts: 4, samples_per_context: 2, minibatch: 8, epochs: 1,
           validation_contexts: 4, validate_every: 2}
-evaluation: {episodes: 3}
+evaluation: {episodes: 3, pictures: false}  # pictures: tests/evaluate/test_mlflow_server.py
 retries: 1
