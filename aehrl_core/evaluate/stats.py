@@ -90,10 +90,14 @@ def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[floa
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
         raise ValueError(f"per-seed arrays over the same contexts expected, got shapes {a.shape} and {b.shape}")
-    contexts = rng.integers(0, a.shape[1], size=(resamples, a.shape[1]))
+    n = a.shape[1]
+    contexts = rng.integers(0, n, size=(resamples, n))
+    # (resamples, C): how often each resample drew each context; a seed's mean on it is a weighted mean
+    weights = np.bincount((np.arange(resamples)[:, None] * n + contexts).ravel(), minlength=resamples * n
+                          ).reshape(resamples, n) / n
 
     def resampled(x: np.ndarray) -> np.ndarray:  # (resamples,): the mean of each resample's seed means
-        per_seed = x[:, contexts].mean(axis=2).T  # (resamples, S): each seed on the resampled contexts
+        per_seed = weights @ x.T  # (resamples, S): each seed on the resampled contexts
         seeds = rng.integers(0, x.shape[0], size=(resamples, x.shape[0]))
         return np.take_along_axis(per_seed, seeds, axis=1).mean(axis=1)
 
