@@ -1,11 +1,12 @@
-"""``make demo``: the paper's experiment on setting (a), small enough for a 2-core laptop.
+"""``make demo``: the paper's experiment on setting (a) or ``--scenario``, small enough for a 2-core laptop.
 
 1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline, each on the same budget
    (see docs/demo.md for the numbers and the machine they were measured on);
 2. evaluate them beside RA, greedy and local_search@8000 on 100 unseen evaluation contexts;
 3. print the comparison table (Welch t-tests, stars) and write the pictures.
 
-Everything lands in ``demo/`` and in the MLflow store ``sqlite:///mlflow.db`` (see ``aehrl ui``).
+Everything lands in ``demo/``, under names that carry the setting, and in the MLflow store
+``sqlite:///mlflow.db`` (see ``aehrl ui``).
 Interrupt it at any time: running it again resumes training from the last checkpoints and
 evaluation from the last finished context; finished models are not trained again, nor a finished
 evaluation (of the same models, contenders and contexts) run again.
@@ -35,10 +36,11 @@ MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
 BASELINES = ("random", "greedy", "local_search")
 SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
 EPISODES = 100
+SCENARIO = "setting_a"  #: the paper's setting (a); ``--scenario setting_a_30min`` gives it a deadline
 
 
-def _train(name: str, iterations: int, out: Path, seed: int, quiet: bool, overrides: dict) -> Path:
-    run_dir = out / "runs" / name
+def _train(name: str, iterations: int, out: Path, scenario: str, seed: int, quiet: bool, overrides: dict) -> Path:
+    run_dir = out / "runs" / ae.load_scenario(scenario).name / name
     if (run_dir / ck.STATE).is_file():
         state = ck.load_tensors(run_dir / ck.STATE)
         done = int(state["trainer"]["iteration"])
@@ -49,7 +51,7 @@ def _train(name: str, iterations: int, out: Path, seed: int, quiet: bool, overri
         ae.train_model(resume=run_dir, iterations=iterations, progress=not quiet)  # with its own settings
     else:
         shutil.rmtree(run_dir, ignore_errors=True)  # a run killed before its first checkpoint has nothing to keep
-        ae.train_model(name, "setting_a", iterations=iterations, seed=seed, out=run_dir, progress=not quiet,
+        ae.train_model(name, scenario, iterations=iterations, seed=seed, out=run_dir, progress=not quiet,
                        overrides=overrides)
     return run_dir
 
@@ -75,6 +77,8 @@ def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m aehrl_core.demo", description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="demo", help="output folder (default: demo/)")
+    parser.add_argument("--scenario", default=SCENARIO, metavar="SETTING",
+                        help=f"scenario name or file to train and evaluate on (default: {SCENARIO})")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episodes", type=int, default=EPISODES)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every training budget (e.g. 0.1 to try it)")
@@ -102,49 +106,53 @@ def _run(args: argparse.Namespace) -> int:
         if value is not None and value < 1:
             raise ArgumentError(f"{flag} must be at least 1, got {value}")
     overrides = parse_overrides(args.set)
+    setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
     out = Path(args.out)
     start = time.time()
     info = machine()
     print(f"aehrl demo on {info['cpus']} CPU(s), {info['processor']}, load average {info['load_average']}")
-    print(f"1/3 training on setting_a (MLflow store: {os.environ.get('MLFLOW_TRACKING_URI', 'sqlite:///mlflow.db')})")
+    print(f"1/3 training on {setting} (MLflow store: {os.environ.get('MLFLOW_TRACKING_URI', 'sqlite:///mlflow.db')})")
     checkpoints = []
     for name, iterations in MODELS:
         t0 = time.time()
         budget = args.iterations or max(1, round(iterations * args.scale))
-        checkpoints.append(str(_train(name, budget, out, args.seed, args.quiet, overrides)))
+        checkpoints.append(str(_train(name, budget, out, args.scenario, args.seed, args.quiet, overrides)))
         print(f"  {name}: {time.time() - t0:.0f} s")
     baselines = [f"{b}@{args.search_budget}" if b == "local_search" else b for b in BASELINES]
-    path = out / "evaluation-setting_a.json"
+    path = out / f"evaluation-{setting}.json"
     report = _evaluated_before(path, checkpoints, baselines, args)
     if report is not None:
-        print(f"2/3 already evaluated on {args.episodes} unseen contexts of setting_a: {path} (delete it to "
+        print(f"2/3 already evaluated on {args.episodes} unseen contexts of {setting}: {path} (delete it to "
               "evaluate again)")
     else:
-        print(f"2/3 evaluating on {args.episodes} unseen contexts of setting_a")
-        report = evaluate([*checkpoints, *baselines], "setting_a", episodes=args.episodes, seed=args.seed, out=path,
+        print(f"2/3 evaluating on {args.episodes} unseen contexts of {setting}")
+        report = evaluate([*checkpoints, *baselines], args.scenario, episodes=args.episodes, seed=args.seed, out=path,
                           progress=not args.quiet)
     print("3/3 comparison")
-    done = compare([report["path"]], out / "comparison")["setting_a"]
+    done = compare([report["path"]], out / f"comparison-{setting}")[setting]
     print()
     print(done["markdown"])
-    pictures = _pictures(out, checkpoints[0], args.seed)
+    pictures = _pictures(out, checkpoints[0], setting, args.seed)
     print(f"files: {', '.join(done['files'])}")
     print(f"pictures: {', '.join(str(p) for p in pictures)}")
-    print(f"training curves: {out}/runs/*/curve.png; MLflow UI: `aehrl ui` (runs tagged aehrl.setting=setting_a)")
+    print(f"training curves: {out}/runs/{setting}/*/curve.png; MLflow UI: `aehrl ui` (runs tagged "
+          f"aehrl.setting={setting})")
     print(f"demo finished in {(time.time() - start) / 60:.1f} min")
     return 0
 
 
-def _pictures(out: Path, checkpoint: str, seed: int) -> list[Path]:
+def _pictures(out: Path, checkpoint: str, setting: str, seed: int) -> list[Path]:
     folder = out / "pictures"
     folder.mkdir(parents=True, exist_ok=True)
     policy = ae.load_policy(checkpoint)
     context = policy.scenario.context("evaluation", seed, 0)
     result = policy.scenario.simulate(context, policy.assign(context))
-    made = [plots.timeline(context, result, folder / "aehrl4-timeline.png", title="AeHRL4, evaluation context 0").path,
-            plots.mission_map(context, result, folder / "aehrl4-map.png", title="AeHRL4, evaluation context 0").path]
+    title = f"AeHRL4, {setting}, evaluation context 0"
+    made = [plots.timeline(context, result, folder / f"aehrl4-{setting}-timeline.png", title=title).path,
+            plots.mission_map(context, result, folder / f"aehrl4-{setting}-map.png", title=title).path]
     attention = policy.attention(context)
-    made.append(plots.attention_map(context, attention, list(attention)[-1], folder / "aehrl4-attention.png").path)
+    made.append(plots.attention_map(context, attention, list(attention)[-1],
+                                    folder / f"aehrl4-{setting}-attention.png").path)
     return made
 
 

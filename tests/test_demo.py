@@ -11,6 +11,7 @@ import json
 import pytest
 
 from aehrl_core import demo
+from aehrl_core.config.bundled import known_names
 from aehrl_core.evaluate import logging as evaluation_logging
 from aehrl_core.evaluate import runner
 
@@ -77,7 +78,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     assert finished < _report_rows(report)  # finished contexts kept as they were: not planned (nor timed) again
     for label in CONTENDERS:
         assert f"| {label} |" in printed
-    for picture in ("aehrl4-timeline.png", "aehrl4-map.png", "aehrl4-attention.png"):
+    for picture in ("aehrl4-setting_a-timeline.png", "aehrl4-setting_a-map.png", "aehrl4-setting_a-attention.png"):
         assert (out / "pictures" / picture).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
     # the store: one finished training run per model, every iteration's metrics; one evaluation run per contender
@@ -87,7 +88,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     for name, label in MODELS.items():
         run = trains[label]
         assert run.info.status == "FINISHED" and run.data.tags["aehrl.setting"] == "setting_a"
-        jsonl = [json.loads(line) for line in (out / "runs" / name / "metrics.jsonl").read_text().splitlines()]
+        jsonl = [json.loads(line) for line in (out / "runs" / "setting_a" / name / "metrics.jsonl").read_text().splitlines()]
         history = {m.step: m.value for m in client.get_metric_history(run.info.run_id, "train/score_mean")}
         assert history == {row["iteration"]: row["train/score_mean"] for row in jsonl}
         assert sorted(history) == list(range(ITERATIONS))
@@ -112,6 +113,8 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     (["--iterations", "0"], "demo: --iterations must be at least 1, got 0"),
     (["--search-budget", "-5"], "demo: --search-budget must be at least 1, got -5"),
     (["--set", "lr"], "demo: --set: expected KEY=VALUE, got 'lr'"),
+    (["--scenario", "setting_z"], "demo: setting_z: no scenario file or known scenario named 'setting_z' (known: "
+                                  f"{', '.join(known_names('scenarios'))})"),
 ])
 def test_bad_demo_options_stop_it_in_one_line(tmp_path, monkeypatch, capsys, args, message):
     monkeypatch.chdir(tmp_path)
@@ -119,3 +122,30 @@ def test_bad_demo_options_stop_it_in_one_line(tmp_path, monkeypatch, capsys, arg
     captured = capsys.readouterr()
     assert captured.err.strip() == message and "Traceback" not in captured.out + captured.err
     assert not (tmp_path / "demo").exists()
+
+
+@pytest.mark.slow  # ~25 s on the 2-core machine
+def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_path, monkeypatch, capsys,
+                                                                          mlflow_store, one_torch_thread):
+    monkeypatch.chdir(tmp_path)
+    uri = mlflow_store(tmp_path)
+    # by its absolute URI: MLflow keeps the store of the relative default open per process (the test above's)
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
+    monkeypatch.setattr(evaluation_logging, "_pictures", lambda *args: [])  # as above
+    monkeypatch.setattr(demo, "MODELS", (("aehrl4", ITERATIONS),))  # one model is enough to follow the setting
+    out = tmp_path / "demo"
+    assert demo.main([*SMALL, "--scenario", "setting_a_30min"]) == 0
+    printed = capsys.readouterr().out
+    assert "1/3 training on setting_a_30min" in printed and "2/3 evaluating on 2 unseen contexts of setting_a_30min" \
+        in printed
+    report = json.loads((out / "evaluation-setting_a_30min.json").read_text())
+    assert report["setting"] == "setting_a_30min" and report["scenario"]["deadline_s"] == 1800
+    assert [c["label"] for c in report["contenders"]] == ["AeHRL4", *CONTENDERS[4:]]
+    state = json.loads((out / "runs" / "setting_a_30min" / "aehrl4" / "metrics.jsonl").read_text().splitlines()[-1])
+    assert state["iteration"] == ITERATIONS - 1
+    assert (out / "comparison-setting_a_30min" / "comparison.md").read_text().count("setting_a_30min") >= 1
+    for picture in ("timeline", "map", "attention"):
+        assert (out / "pictures" / f"aehrl4-setting_a_30min-{picture}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not (out / "runs" / "setting_a").exists() and not (out / "evaluation-setting_a.json").exists()
+    assert {r.data.tags["aehrl.setting"] for r in _runs(uri, "train") + _runs(uri, "evaluation")} == \
+        {"setting_a_30min"}
