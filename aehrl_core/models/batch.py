@@ -54,6 +54,12 @@ class ContextBatch:
         return self._map(lambda t: t.to(device))
 
     @classmethod
+    def cat(cls, batches: Sequence[ContextBatch]) -> ContextBatch:
+        """One batch of the contexts of ``batches``, in order."""
+        return cls(*(torch.cat([getattr(b, a) for b in batches]) for a in (*ATTRIBUTES, "task_xy")),
+                   {k: torch.cat([b.plan_inputs[k] for b in batches]) for k in batches[0].plan_inputs})
+
+    @classmethod
     def from_contexts(cls, scenario: Scenario, contexts: Sequence[Context]) -> ContextBatch:
         feats = [scenario.features(c) for c in contexts]
         sizes = {tuple(f[a].shape[0] for a in ATTRIBUTES) for f in feats}

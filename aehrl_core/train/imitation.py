@@ -61,6 +61,7 @@ class Imitation:
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x1417]))
         self.indices: list[int] = []  #: training-stream indices of the buffered contexts
         self.choices: dict[str, list[np.ndarray]] = {}
+        self._features: ContextBatch | None = None  #: the buffered contexts' tensors (rebuilt after a resume)
 
     def iteration(self, trainer, keys: list[ContextKey], contexts: list) -> dict[str, float]:
         cfg, policy = self.config, trainer.policy
@@ -69,16 +70,20 @@ class Imitation:
         jobs = [(k, cfg.teacher, cfg.budget, s) for k, s in zip(keys, seeds)]
         taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
+        fresh = ContextBatch.from_contexts(trainer.scenario, contexts)
+        if self.indices and (self._features is None or self._features.size != len(self.indices)):  # resumed
+            self._features = ContextBatch.from_contexts(
+                trainer.scenario, [trainer.scenario.context("train", trainer.seed, i) for i in self.indices])
+        self._features = ContextBatch.cat([self._features, fresh]) if self.indices else fresh
         self.indices += [k[2] for k in keys]
         for choice in taught:
             for f, a in choice.items():
                 self.choices.setdefault(f, []).append(np.asarray(a, dtype=np.int64))
         t1 = time.perf_counter()
         # the policy's own sampled plans on the same contexts: how far it still is from the teacher
-        batch = ContextBatch.from_contexts(trainer.scenario, contexts).to(trainer.device)
         policy.eval()
         with torch.no_grad():
-            roll = policy(batch, generator=trainer.generator)
+            roll = policy(fresh.to(trainer.device), generator=trainer.generator)
         own = [job[0] for job in trainer.scorer.score(
             [Job(k, [c]) for k, c in zip(keys, policy.choices(roll.actions))])]
         t2 = time.perf_counter()
@@ -86,8 +91,7 @@ class Imitation:
         nll = 0.0
         for _ in range(cfg.steps):
             rows = self.rng.choice(len(self.indices), size=min(cfg.minibatch, len(self.indices)), replace=False)
-            step_keys = [("train", trainer.seed, self.indices[r]) for r in rows]
-            step_batch = ContextBatch.from_contexts(trainer.scenario, [trainer.scenario.context(*k) for k in step_keys])
+            step_batch = self._features.index(torch.as_tensor(rows))
             actions = {f: torch.as_tensor(np.stack([v[r] for r in rows]), device=trainer.device)
                        for f, v in self.choices.items()}
             out = policy(step_batch.to(trainer.device), actions)
