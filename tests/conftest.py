@@ -39,13 +39,19 @@ def one_torch_thread():
 
 @pytest.fixture(scope="session")
 def _migrated_store(tmp_path_factory) -> Path:
-    """An empty MLflow SQLite store, its schema made once a session: MLflow's alembic migrations of a
-    fresh database take 5-20 s on the 2-core machine, a copy of the file a few milliseconds."""
+    """An empty MLflow SQLite store, its schema made once a run: MLflow's alembic migrations of a fresh
+    database take 5-20 s on the 2-core machine, a copy of the file a few milliseconds. Under xdist the
+    workers share it through their common temporary root (whoever finishes first renames it into place;
+    two workers racing both migrate, as each did before)."""
     from mlflow.tracking import MlflowClient
 
-    path = tmp_path_factory.mktemp("migrated-store") / "mlflow.db"
-    MlflowClient(f"sqlite:///{path}").search_experiments()
-    return path
+    root = tmp_path_factory.getbasetemp()
+    shared = (root.parent if "PYTEST_XDIST_WORKER" in os.environ else root) / "migrated-mlflow.db"
+    if not shared.is_file():
+        path = tmp_path_factory.mktemp("migrated-store") / "mlflow.db"
+        MlflowClient(f"sqlite:///{path}").search_experiments()
+        os.replace(path, shared)  # atomic: a worker copying it sees the old whole file or the new one
+    return shared
 
 
 @pytest.fixture

@@ -292,5 +292,5 @@ def test_exponent_floats_in_yaml_are_numbers(plugins):
     """PyYAML alone reads ``5e-4`` as a string; the loader reads it as YAML 1.2 and JSON do."""
     text = (ROOT / "hierarchies" / "atrl.yaml").read_text() + "  lr: 5e-4\n  entropy_coef: 1E-3\n"
     config = load_hierarchy(parse_text(text, "atrl.yaml"), plugins=plugins)
-    assert config.trainer.params == {"lr": 5e-4, "entropy_coef": 1e-3}
+    assert (config.trainer.params["lr"], config.trainer.params["entropy_coef"]) == (5e-4, 1e-3)
     assert yaml.safe_load("lr: 5e-4") == {"lr": "5e-4"}  # the global PyYAML loader is left alone

@@ -17,7 +17,8 @@ from aehrl_core.train import checkpoint as ck
 from helpers import AEHRL, EXAMPLES, GATE_PLUGIN, ROOT, assert_one_line_error, run_cli, run_main, with_gate_plugin
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
-        "validate_every": 2, "workers": 0, "threads": 1}
+        "validate_every": 2, "workers": 0, "threads": 1,
+        "imitation.iterations": 0}  # the PPO path (the bundled hierarchies warm-start first)
 TINY_ARGS = [a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]
 CONTEXT = EXAMPLES / "03-setting-a-random-plan.context.json"
 TIMED = ("time/", "throughput/")
