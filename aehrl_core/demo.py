@@ -106,8 +106,10 @@ def _run(args: argparse.Namespace) -> int:
         if value is not None and value < 1:
             raise ArgumentError(f"{flag} must be at least 1, got {value}")
     overrides = parse_overrides(args.set)
-    setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
     out = Path(args.out)
+    # the warm start's teacher plans depend on the setting and seed, not the model: searched once, for all four
+    overrides.setdefault("imitation.cache", str(out / "teacher"))
+    setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
     start = time.time()
     info = machine()
     print(f"aehrl demo on {info['cpus']} CPU(s), {info['processor']}, load average {info['load_average']}")
