@@ -13,4 +13,4 @@ trainer:
   # 13 min for AeHRL4 on a 2-core CPU (docs/training.md); `imitation: {iterations: 0}` trains with
   # PPO alone, as the paper does
   iterations: 80
-  imitation: {iterations: 20, budget: 200, steps: 20}
+  imitation: {iterations: 20, budget: 200, steps: 6}
