@@ -31,7 +31,7 @@ from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.run import parse_overrides
 
 #: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
-#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 120 iterations, ~15 min)
+#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 80, 20 of them the warm start)
 MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
 BASELINES = ("random", "greedy", "local_search")
 SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
