@@ -31,7 +31,7 @@ from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.run import parse_overrides
 
 #: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
-#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 80, 20 of them the warm start)
+#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 40, 20 of them the warm start)
 MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
 BASELINES = ("random", "greedy", "local_search")
 SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
@@ -107,7 +107,11 @@ def _run(args: argparse.Namespace) -> int:
             raise ArgumentError(f"{flag} must be at least 1, got {value}")
     overrides = parse_overrides(args.set)
     out = Path(args.out)
-    # the warm start's teacher plans depend on the setting and seed, not the model: searched once, for all four
+    # the paper's comparison: every network trained by PPO alone on the same budget (the bundled hierarchies'
+    # warm start would take the demo far past its time); with --set imitation.iterations=N its teacher plans,
+    # which depend on the setting and seed and not on the model, are searched once for all four
+    if not any(key == "imitation" or key.startswith("imitation.") for key in overrides):
+        overrides["imitation.iterations"] = 0
     overrides.setdefault("imitation.cache", str(out / "teacher"))
     setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
     start = time.time()

@@ -15,8 +15,8 @@ options:
     encoder: {type: none}
 trainer:
   type: ppo
-  # 20 iterations learn local search's plans (the imitation warm start), then 60 of PPO: about
-  # 13 min for AeHRL4 on a 2-core CPU (docs/training.md); `imitation: {iterations: 0}` trains with
-  # PPO alone, as the paper does
-  iterations: 80
-  imitation: {iterations: 20, budget: 200, steps: 6}
+  # 20 iterations learn local search's plans (the imitation warm start, 20 gradient steps each),
+  # then 20 of PPO (docs/training.md); `imitation: {iterations: 0}` trains with PPO alone, as the
+  # paper does
+  iterations: 40
+  imitation: {iterations: 20, budget: 200, steps: 20}

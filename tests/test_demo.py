@@ -16,7 +16,8 @@ from aehrl_core.evaluate import logging as evaluation_logging
 from aehrl_core.evaluate import runner
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
-        "validate_every": 1, "workers": 0, "threads": 1, "imitation.budget": 20, "imitation.steps": 2}
+        "validate_every": 1, "workers": 0, "threads": 1, "imitation.iterations": 1, "imitation.budget": 20,
+        "imitation.steps": 2}  # one warm-start iteration (the demo's default is PPO alone), then PPO
 ITERATIONS, EPISODES, BUDGET = 2, 2, 300
 SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search-budget", str(BUDGET), "--quiet",
          *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
@@ -65,8 +66,8 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     monkeypatch.setattr(runner, "_run_baseline", ctrl_c_in_local_search)
     assert demo.main(SMALL) == 130
     assert "interrupted; run it again to resume" in capsys.readouterr().err
-    # both iterations are the hierarchies' warm start; its teacher searched once for the four models
-    assert len(list((out / "teacher").glob("teacher-*.npz"))) == ITERATIONS
+    # the warm-start iteration's teacher searched once for the four models
+    assert len(list((out / "teacher").glob("teacher-*.npz"))) == 1
     finished = _part_rows(out / "evaluation-setting_a.json.parts")
     assert len(finished) == 6 * EPISODES + 1
     assert not (out / "evaluation-setting_a.json").exists() and _runs(uri, "evaluation") == []
