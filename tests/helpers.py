@@ -13,6 +13,10 @@ EXAMPLES = ROOT / "tests" / "data" / "examples"
 AEHRL = [sys.executable, "-m", "aehrl_core.cli"]
 #: the ``gated`` test trainer (PPO that stops at ``gate_at`` until ``$AEHRL_TEST_GATE/open`` exists)
 GATE_PLUGIN = ROOT / "tests" / "data" / "plugins" / "gate"
+#: the smallest trainer a test trains with: 2 contexts x 2 samples, one epoch, validation every iteration,
+#: PPO alone (the bundled hierarchies' warm start is tested in tests/train/test_imitation.py and the demo test)
+TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
+        "validate_every": 1, "workers": 0, "threads": 1, "imitation.iterations": 0}
 
 
 def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:

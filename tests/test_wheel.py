@@ -12,12 +12,10 @@ from pathlib import Path
 
 import pytest
 
-from helpers import ROOT
+from helpers import ROOT, TINY
 
 #: what a wheel is built from (a copy, so no build/ or egg-info is left in the checkout)
 SOURCES = ("pyproject.toml", "setup.py", "MANIFEST.in", "README.md", "aehrl_core", "scenarios", "hierarchies")
-TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-        "validate_every": 1, "workers": 0, "threads": 1}
 
 
 def _build_wheel(tmp_path: Path) -> Path:

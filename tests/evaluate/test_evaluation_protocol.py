@@ -18,10 +18,8 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.evaluate import runner
 from aehrl_core.evaluate.runner import evaluate
-from helpers import run_main
+from helpers import TINY, run_main
 
-TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-        "validate_every": 1, "workers": 0, "threads": 1}
 EPISODES, SEED, SAMPLES, BUDGET = 4, 7, 4, 40
 SCORES = ("expected", "normalised", "sampled", "makespan")
 

@@ -21,9 +21,8 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.tracking import free_port, start_server, stop_server
+from helpers import TINY
 
-TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-        "validate_every": 1, "workers": 0, "threads": 1}
 
 
 def get(url: str, endpoint: str, **query) -> dict:

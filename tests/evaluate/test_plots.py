@@ -11,12 +11,10 @@ import aehrl_core as ae
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate import plots
 from aehrl_core.evaluate.compare import comparison_rows
-from helpers import EXAMPLES, assert_one_line_error, run_cli, run_main
+from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli, run_main
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 QUEUE = EXAMPLES / "02-queue-for-one-operator"
-TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-        "validate_every": 1, "workers": 0, "threads": 1}
 
 
 def assert_png(path) -> None:

@@ -10,10 +10,8 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.errors import ArgumentError
-from helpers import EXAMPLES, assert_one_line_error, run_main
+from helpers import EXAMPLES, TINY, assert_one_line_error, run_main
 
-TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-        "validate_every": 1, "workers": 0, "threads": 1}
 CONTEXTS = [EXAMPLES / "03-setting-a-random-plan.context.json", EXAMPLES / "02-queue-for-one-operator.context.json"]
 
 
