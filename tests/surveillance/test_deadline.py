@@ -68,7 +68,7 @@ def test_without_a_deadline_every_greedy_variant_is_as_before(setting, count):
     digest = hashlib.sha256()
     for index in range(count):
         context = scenario.context("evaluation", 0, index)
-        for choice in greedy_choices(Team(scenario.compile(context), scenario.route_planner), 0.7):
+        for choice in greedy_choices(Team(scenario.compile(context), scenario), 0.7):
             for f in FIELDS:
                 digest.update(np.asarray(choice[f]).astype("<i8").tobytes())
     assert digest.hexdigest() == VARIANTS[setting, count]

@@ -29,7 +29,7 @@ from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
 from aehrl_surveillance.scenario import CAPTURE, DETECT, NAV
-from aehrl_surveillance.simulator import CompiledContext, Outcome, expected_score, kinematic_legs, run_events
+from aehrl_surveillance.simulator import CompiledContext, Outcome, expected_score
 
 FIELDS = ("robot", "nav", "capture", "detect")
 RoutePlanner = Callable[[Sequence[Sequence[float]], Sequence[int], int], list[int]]
@@ -43,10 +43,10 @@ LO, HO = 0, 2  #: operator tiers
 class Team:
     """What the heuristics read off a compiled context: strengths, tiers, robots, geometry."""
 
-    def __init__(self, compiled: CompiledContext, route_planner: RoutePlanner, deadline: float | None = None) -> None:
-        self.c = compiled
-        self.route_planner = route_planner
-        self.deadline = deadline  #: seconds; classifications ending later score 0 (None: no deadline)
+    def __init__(self, compiled: CompiledContext, scenario) -> None:
+        self.c, self.scenario = compiled, scenario
+        self.route_planner: RoutePlanner = scenario.route_planner
+        self.deadline: float | None = scenario.config.deadline_s  #: classifications ending later score 0
         ctx = compiled.context
         self.k, self.i, self.j = len(ctx.humans), len(ctx.robots), len(ctx.tasks)
         self.tier = np.array(compiled.operator_tier)
@@ -84,12 +84,8 @@ class Team:
         return out
 
     def simulate(self, choice: Choice) -> tuple[Outcome, list[list[int]]]:
-        """The kinematic simulation of ``choice`` with every record, and its routes (the scenario's own event loop)."""
-        robot = choice["robot"].tolist()
-        nav, capture, detect = ((choice[f.name] - f.offset).tolist() for f in (NAV, CAPTURE, DETECT))
-        routes = [self.route([t for t in range(self.j) if robot[t] == r]) for r in range(self.i)]
-        legs = kinematic_legs(self.c, routes, nav)
-        return run_events(self.c, routes, legs, nav, capture, detect, record=True), routes
+        """The kinematic simulation of ``choice`` with every record, and its routes (the scenario's own)."""
+        return self.scenario.run(self.c, choice, fidelity="kinematic", record=True)
 
     def sectors(self, tasks: list[int], robots: list[int], offset: float = 0.0) -> dict[int, int]:
         """Split ``tasks`` into equal angular sectors around the base, one per robot."""
@@ -293,7 +289,7 @@ def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = No
     """
     del budget
     compiled = scenario.compile(context)
-    team = Team(compiled, scenario.route_planner, scenario.config.deadline_s)
+    team = Team(compiled, scenario)
     offset = float(np.random.default_rng(seed).uniform(0, 2 * math.pi)) if seed else 0.0
     best = max(greedy_choices(team, offset), key=lambda ch: scenario.expected(compiled, ch)[0])
     return scenario.plan_from_indices(context, best)
@@ -453,7 +449,7 @@ def local_search(scenario, context: Context, *, seed: int = 0, budget: int | Non
         raise ValueError(f"local_search needs a budget of at least 1 simulation, got {budget}")
     rng = np.random.default_rng(seed)
     compiled = scenario.compile(context)
-    team = Team(compiled, scenario.route_planner, scenario.config.deadline_s)
+    team = Team(compiled, scenario)
     evaluate = Budget(scenario, compiled, budget)
     seen: set[bytes] = set()
     best, best_choice = -math.inf, None
