@@ -71,10 +71,10 @@ class Imitation:
         taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
         fresh = ContextBatch.from_contexts(trainer.scenario, contexts)
-        if self.indices and (self._features is None or self._features.size != len(self.indices)):  # resumed
+        if self._features is None and self.indices:  # a resumed buffer: its contexts regenerated once
             self._features = ContextBatch.from_contexts(
                 trainer.scenario, [trainer.scenario.context("train", trainer.seed, i) for i in self.indices])
-        self._features = ContextBatch.cat([self._features, fresh]) if self.indices else fresh
+        self._features = fresh if self._features is None else ContextBatch.cat([self._features, fresh])
         self.indices += [k[2] for k in keys]
         for choice in taught:
             for f, a in choice.items():
@@ -108,15 +108,18 @@ class Imitation:
 
     def _taught(self, trainer, jobs: list) -> list[dict[str, np.ndarray]]:
         """The teacher's plans of ``jobs``: from the cache when it has them, else searched (and cached)."""
-        if self.config.cache is None:
+        def search() -> list[dict[str, np.ndarray]]:
             return trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+
+        if self.config.cache is None:
+            return search()
         what = json.dumps([trainer.scenario.config.model_dump(mode="json"), jobs,
                            trainer.scenario.plugins.distributions()], sort_keys=True)
         path = Path(self.config.cache) / f"teacher-{hashlib.sha256(what.encode()).hexdigest()[:32]}.npz"
         if path.is_file():
             with np.load(path, allow_pickle=False) as saved:
                 return [{f: saved[f][n] for f in saved.files} for n in range(len(jobs))]
-        taught = trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+        taught = search()
         atomic_write(path, lambda tmp: _save(tmp, {f: np.stack([t[f] for t in taught]) for f in taught[0]}))
         return taught
 
@@ -130,3 +133,4 @@ class Imitation:
         self.indices = [int(i) for i in state["indices"]]
         self.choices = {f: list(t.numpy()) for f, t in state["choices"].items()}
         self.rng.bit_generator.state = json.loads(state["rng"])
+        self._features = None  # the loaded buffer's tensors are built at the next iteration
