@@ -14,6 +14,7 @@ from aehrl_core import demo
 from aehrl_core.config.bundled import known_names
 from aehrl_core.evaluate import logging as evaluation_logging
 from aehrl_core.evaluate import runner
+from helpers import sweep_runs
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
         "validate_every": 1, "workers": 0, "threads": 1, "imitation.iterations": 1, "imitation.budget": 20,
@@ -23,14 +24,6 @@ SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search
          *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
 MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL"}
 CONTENDERS = [*MODELS.values(), "RA", "greedy", f"local_search@{BUDGET}"]
-
-
-def _runs(uri: str, kind: str) -> list:
-    from mlflow.tracking import MlflowClient
-
-    client = MlflowClient(uri)
-    experiment = client.get_experiment_by_name("aehrl")
-    return client.search_runs([experiment.experiment_id], f"tags.`aehrl.kind` = '{kind}'", max_results=100)
 
 
 def _part_rows(folder) -> set[tuple]:
@@ -70,7 +63,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     assert len(list((out / "teacher").glob("teacher-*.npz"))) == 1
     finished = _part_rows(out / "evaluation-setting_a.json.parts")
     assert len(finished) == 6 * EPISODES + 1
-    assert not (out / "evaluation-setting_a.json").exists() and _runs(uri, "evaluation") == []
+    assert not (out / "evaluation-setting_a.json").exists() and sweep_runs(uri, None, "evaluation") == []
     monkeypatch.setattr(runner, "_run_baseline", plan_baseline)
 
     assert demo.main(SMALL) == 0
@@ -86,7 +79,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
 
     # the store: one finished training run per model, every iteration's metrics; one evaluation run per contender
     client = MlflowClient(uri)
-    trains = {r.data.tags["aehrl.model"]: r for r in _runs(uri, "train")}
+    trains = {r.data.tags["aehrl.model"]: r for r in sweep_runs(uri, None, "train")}
     assert sorted(trains) == sorted(MODELS.values())
     for name, label in MODELS.items():
         run = trains[label]
@@ -95,7 +88,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
         history = {m.step: m.value for m in client.get_metric_history(run.info.run_id, "train/score_mean")}
         assert history == {row["iteration"]: row["train/score_mean"] for row in jsonl}
         assert sorted(history) == list(range(ITERATIONS))
-    evaluations = {r.data.tags["aehrl.model"]: r for r in _runs(uri, "evaluation")}
+    evaluations = {r.data.tags["aehrl.model"]: r for r in sweep_runs(uri, None, "evaluation")}
     assert sorted(evaluations) == sorted(CONTENDERS)
     for contender in report["contenders"]:
         run = evaluations[contender["label"]]
@@ -109,7 +102,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     printed = capsys.readouterr().out
     assert printed.count("already trained") == 4 and "2/3 already evaluated" in printed
     assert (out / "evaluation-setting_a.json").read_bytes() == before
-    assert len(_runs(uri, "train")) == 4 and len(_runs(uri, "evaluation")) == len(CONTENDERS)
+    assert len(sweep_runs(uri, None, "train")) == 4 and len(sweep_runs(uri, None, "evaluation")) == len(CONTENDERS)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -150,5 +143,5 @@ def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_
     for picture in ("timeline", "map", "attention"):
         assert (out / "pictures" / f"aehrl4-setting_a_30min-{picture}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not (out / "runs" / "setting_a").exists() and not (out / "evaluation-setting_a.json").exists()
-    assert {r.data.tags["aehrl.setting"] for r in _runs(uri, "train") + _runs(uri, "evaluation")} == \
-        {"setting_a_30min"}
+    runs = sweep_runs(uri, None, "train") + sweep_runs(uri, None, "evaluation")
+    assert {r.data.tags["aehrl.setting"] for r in runs} == {"setting_a_30min"}

@@ -23,11 +23,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.plots import comparison_chart
 from aehrl_core.evaluate.runner import FORMAT, summarise
-import numpy as np
-
 from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
                                        seed_welch, stars, welch)
 
@@ -199,8 +199,8 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
              "per-seed mean APS (against a baseline, which is not trained, the one-sample t-test), "
              f"[low, high] its {level:.0%} two-level bootstrap interval ({resamples} resamples of the contexts, "
              "shared by every seed, and of each side's seeds), Holm p corrected over this table's AeHRL "
-             "comparisons; the stars follow Holm p. (contexts): Welch's two-sided t-test on the per-context scores of all seeds, and "
-             "paired p, a paired t-test on the same contexts; secondary, starred only where no seed-level test "
+             "comparisons; the stars follow Holm p. (contexts): Welch's two-sided t-test on the per-context "
+             "scores of all seeds, and paired p, a paired t-test on the same contexts; secondary, starred only where no seed-level test "
              "is possible.", "",
              head, "|" + "---|" * (9 + 2 * len(tests))]
     for row in rows:
