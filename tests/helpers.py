@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import subprocess
 import sys
@@ -19,8 +21,30 @@ TINY = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs":
         "validate_every": 1, "workers": 0, "threads": 1, "imitation.iterations": 0}
 
 
-def run_cli(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
-    """``aehrl ARGS`` in a subprocess, text output captured."""
+def run_cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """``aehrl ARGS`` in this process, output captured: what ``python -m aehrl_core.cli`` runs
+    (:func:`aehrl_core.cli.main`), without paying Python's start and torch's import again. An exception
+    that escapes ``main`` (a real process would print its traceback) fails the test with it."""
+    from aehrl_core.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    before = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse's errors, --help, --version
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    finally:
+        os.chdir(before)
+    return subprocess.CompletedProcess(args, code, out.getvalue(), err.getvalue())
+
+
+def run_process(*args: str, cwd: Path | None = None, env: dict | None = None) -> subprocess.CompletedProcess:
+    """``aehrl ARGS`` in a subprocess, text output captured: for what only a process of its own shows (its
+    plugins found afresh, its environment, its exit status and umask)."""
     full_env = {**os.environ, "MPLBACKEND": "Agg", **(env or {})}
     return subprocess.run([*AEHRL, *[str(a) for a in args]], capture_output=True, text=True, cwd=cwd,
                           env=full_env, timeout=600)
@@ -34,18 +58,6 @@ def assert_one_line_error(proc: subprocess.CompletedProcess, *fragments: str) ->
     assert "Traceback" not in proc.stderr + proc.stdout
     for fragment in fragments:
         assert fragment in lines[0], (fragment, lines[0])
-
-
-def run_main(capsys, *args: str) -> subprocess.CompletedProcess:
-    """``aehrl ARGS`` in this process (what the subprocess runs, without paying torch's import again)."""
-    from aehrl_core.cli import main
-
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse errors
-        code = exc.code
-    out, err = capsys.readouterr()
-    return subprocess.CompletedProcess(args, code, out, err)
 
 
 def with_gate_plugin() -> str:

@@ -12,7 +12,7 @@ import pytest
 from aehrl_core import hookimpl, hookspecs
 from aehrl_core.errors import RegistryError
 from aehrl_core.plugins import KINDS, Plugins, Registry, build_plugin_manager
-from helpers import ROOT, assert_one_line_error, run_cli
+from helpers import ROOT, assert_one_line_error, run_process
 
 HOOKS = [name for name, _ in inspect.getmembers(hookspecs, inspect.isfunction) if name.startswith("aehrl_")]
 
@@ -90,24 +90,24 @@ def quadruped_site(tmp_path_factory):
 @pytest.mark.slow  # pip install + six CLI subprocesses: ~23 s
 def test_installed_plugin_appears_and_is_usable(quadruped_site, tmp_path):
     env = {"PYTHONPATH": str(quadruped_site)}
-    listing = run_cli("plugins", env=env)
+    listing = run_process("plugins", env=env)
     assert listing.returncode == 0, listing.stderr
     assert "quadruped  (aehrl-quadruped 0.2.0)" in listing.stdout
     assert "robot_types     quadruped" in listing.stdout
     scenario = quadruped_site / "aehrl_quadruped" / "mixed_team.yaml"
-    assert run_cli("validate", scenario, env=env).returncode == 0
+    assert run_process("validate", scenario, env=env).returncode == 0
     out = tmp_path / "ctx"
-    assert run_cli("generate", scenario, "--seed", "3", "--count", "4", "--out", out, env=env).returncode == 0
+    assert run_process("generate", scenario, "--seed", "3", "--count", "4", "--out", out, env=env).returncode == 0
     types = {r["type"] for f in out.glob("*.json") for r in json.loads(f.read_text())["robots"]}
     assert "quadruped" in types
     ctx = next(f for f in sorted(out.glob("*.json")) if "quadruped" in f.read_text())
     plan = tmp_path / "plan.json"
-    assert run_cli("baseline", "random", ctx, "--out", plan, env=env).returncode == 0
-    sim = run_cli("simulate", ctx, plan, "--json", env=env)
+    assert run_process("baseline", "random", ctx, "--out", plan, env=env).returncode == 0
+    sim = run_process("simulate", ctx, plan, "--json", env=env)
     assert sim.returncode == 0 and json.loads(sim.stdout)["makespan"] > 0
     # without the plugin the same files are rejected with a pointed error
-    assert_one_line_error(run_cli("validate", scenario), "robot_types[2]", "unknown robot type 'quadruped'")
-    assert_one_line_error(run_cli("simulate", ctx, plan), ".type", "unknown robot type 'quadruped'")
+    assert_one_line_error(run_process("validate", scenario), "robot_types[2]", "unknown robot type 'quadruped'")
+    assert_one_line_error(run_process("simulate", ctx, plan), ".type", "unknown robot type 'quadruped'")
 
 
 def _broken_plugin(site) -> None:
@@ -122,7 +122,7 @@ def _broken_plugin(site) -> None:
 def test_plugin_whose_entry_point_fails_to_import_is_named_in_one_line(tmp_path, monkeypatch):
     _broken_plugin(tmp_path)
     env = {"PYTHONPATH": str(tmp_path)}
-    assert_one_line_error(run_cli("plugins", env=env), "aehrl plugins:", "plugin 'broken'", "aehrl-broken-ep 0.1",
+    assert_one_line_error(run_process("plugins", env=env), "aehrl plugins:", "plugin 'broken'", "aehrl-broken-ep 0.1",
                           "No module named 'no_such_module_xyz'", "AEHRL_DISABLED_PLUGINS=broken")
     # the API raises the typed error; the block list the message names does switch it off
     monkeypatch.syspath_prepend(str(tmp_path))

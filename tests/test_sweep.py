@@ -12,7 +12,7 @@ import pytest
 
 from aehrl_core.config.sweep import load_sweep, plan_cells
 from aehrl_core.errors import AehrlError, ConfigError
-from helpers import ROOT, assert_one_line_error, metric_steps, run_main, sweep_runs
+from helpers import ROOT, assert_one_line_error, metric_steps, run_cli, sweep_runs
 
 SMOKE = ROOT / "experiments" / "smoke.yaml"
 DATA = ROOT / "tests" / "data" / "sweep"
@@ -67,12 +67,12 @@ def test_bad_sweep_files_point_at_the_line(tmp_path, old, new, where, message):
     assert f"{path}:{where}" in str(err.value) and message in str(err.value)
 
 
-def test_sweep_command_errors_in_one_line(tmp_path, capsys, monkeypatch):
+def test_sweep_command_errors_in_one_line(tmp_path, monkeypatch):
     path = tmp_path / "bad.yaml"
     path.write_text(GOOD.replace("seeds: [0]", "seeds: [-1]"))
-    assert_one_line_error(run_main(capsys, "sweep", path), f"{path}:5:11 grid.seeds[0]")
+    assert_one_line_error(run_cli("sweep", path), f"{path}:5:11 grid.seeds[0]")
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray fails: the extra is not installed
-    assert_one_line_error(run_main(capsys, "sweep", SMOKE), "Ray", "pip install -e '.[ray]'")
+    assert_one_line_error(run_cli("sweep", SMOKE), "Ray", "pip install -e '.[ray]'")
 
 
 # --- comparison: several seeds of one model are pooled ---------------------------------------------------

@@ -15,7 +15,7 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.errors import AehrlError, ArgumentError, ConfigError
 from aehrl_core.tracking import Tracker
-from helpers import EXAMPLES, ROOT, assert_one_line_error, run_cli, run_main
+from helpers import EXAMPLES, ROOT, assert_one_line_error, run_cli
 
 CTX = EXAMPLES / "02-queue-for-one-operator.context.json"
 PLAN = EXAMPLES / "02-queue-for-one-operator.plan.json"
@@ -100,14 +100,14 @@ TRACKING_CASES = {
 
 @pytest.mark.parametrize("command", ["train", "evaluate"])
 @pytest.mark.parametrize("case", sorted(TRACKING_CASES))
-def test_bad_tracking_uri_is_refused_within_seconds(command, case, tmp_path, capsys, monkeypatch):
+def test_bad_tracking_uri_is_refused_within_seconds(command, case, tmp_path, monkeypatch):
     uri, fragment = TRACKING_CASES[case]
     uri = uri.format(port=_closed_port())
     args = ("train", "hrl2", "--iterations", "1") if command == "train" else \
         ("evaluate", "local_search", "--episodes", "500")  # minutes of search if it were checked afterwards
     monkeypatch.chdir(tmp_path)
     start = time.monotonic()
-    proc = run_main(capsys, *args, "--tracking-uri", uri)  # in process: the check's time, not torch's import
+    proc = run_cli(*args, "--tracking-uri", uri)  # in process: the check's time, not torch's import
     assert_one_line_error(proc, uri, fragment)
     assert time.monotonic() - start < 10  # the reachability check's own limit is 5 s
     assert "file store" not in proc.stderr or case == "a path (file store)"

@@ -10,13 +10,13 @@ import json
 
 import pytest
 
-from helpers import assert_one_line_error, run_cli, run_main
+from helpers import assert_one_line_error, run_cli, run_process
 
 QUICK = ["--episodes", "2", "--no-tracking", "--quiet"]
 
 
 def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):
-    proc = run_cli("evaluate", "randm", *QUICK, cwd=tmp_path)
+    proc = run_process("evaluate", "randm", *QUICK, cwd=tmp_path)
     assert_one_line_error(proc, "aehrl evaluate:", "'randm'", "did you mean 'random'")
     assert not list(tmp_path.iterdir())
 
@@ -33,16 +33,16 @@ def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):
     (["random", "--out", "a-file/report.json", *QUICK], ["--out", "a-file"]),
     (["random", "--typo", *QUICK], ["unrecognized arguments: --typo"]),
 ])
-def test_evaluate_bad_input(capsys, tmp_path, monkeypatch, args, fragments):
+def test_evaluate_bad_input(tmp_path, monkeypatch, args, fragments):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "a-file").write_text("")
-    proc = run_main(capsys, "evaluate", *args)
+    proc = run_cli("evaluate", *args)
     assert_one_line_error(proc, *fragments)
     assert [p.name for p in tmp_path.iterdir()] == ["a-file"]  # no report, no evaluations/ folder
 
 
 def test_compare_missing_report_in_a_subprocess(tmp_path):
-    proc = run_cli("compare", tmp_path / "missing.json", "--out", tmp_path / "out")
+    proc = run_process("compare", tmp_path / "missing.json", "--out", tmp_path / "out")
     assert_one_line_error(proc, "aehrl compare:", "missing.json")
     assert not list((tmp_path / "out").glob("*"))
 
@@ -52,10 +52,10 @@ def test_compare_missing_report_in_a_subprocess(tmp_path):
     ("other.json", json.dumps({"format": "something-else/1"}), ["other.json", "not an aehrl-evaluation/1 file"]),
     ("list.json", "[]", ["list.json"]),
 ])
-def test_compare_bad_report(capsys, tmp_path, monkeypatch, name, text, fragments):
+def test_compare_bad_report(tmp_path, monkeypatch, name, text, fragments):
     monkeypatch.chdir(tmp_path)
     (tmp_path / name).write_text(text)
-    proc = run_main(capsys, "compare", name, "--out", "out")
+    proc = run_cli("compare", name, "--out", "out")
     assert_one_line_error(proc, "aehrl compare:", *fragments)
     assert not list(tmp_path.glob("out/*"))  # no table, CSV or chart
 
@@ -64,10 +64,10 @@ def test_compare_bad_report(capsys, tmp_path, monkeypatch, name, text, fragments
     (["report.json"], ["the following arguments are required: --out"]),
     (["report.json", "--out", "a-file"], ["--out a-file", "not a folder"]),
 ])
-def test_compare_bad_arguments(capsys, tmp_path, monkeypatch, args, fragments):
+def test_compare_bad_arguments(tmp_path, monkeypatch, args, fragments):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "a-file").write_text("")
     (tmp_path / "report.json").write_text("{}")
-    proc = run_main(capsys, "compare", *args)
+    proc = run_cli("compare", *args)
     assert_one_line_error(proc, *fragments)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "report.json"]

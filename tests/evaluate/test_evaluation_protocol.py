@@ -18,7 +18,7 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.evaluate import runner
 from aehrl_core.evaluate.runner import evaluate
-from helpers import TINY, run_main
+from helpers import TINY, run_cli
 
 EPISODES, SEED, SAMPLES, BUDGET = 4, 7, 4, 40
 SCORES = ("expected", "normalised", "sampled", "makespan")
@@ -89,8 +89,7 @@ def test_every_contender_scores_what_a_fresh_simulation_of_its_plans_scores(repo
 
 
 @pytest.mark.slow  # ~25 s on the 2-core machine
-def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, checkpoint, tmp_path, monkeypatch,
-                                                                      capsys):
+def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, checkpoint, tmp_path, monkeypatch):
     out = tmp_path / "again.json"
     args = ["evaluate", checkpoint, "random", "greedy", f"local_search@{BUDGET}", "--episodes", EPISODES,
             "--seed", SEED, "--samples", SAMPLES, "--out", out, "--no-tracking", "--workers", 0, "--quiet"]
@@ -102,7 +101,7 @@ def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, ch
         return plan_baseline(scenario, name, index, seed, budget)
 
     monkeypatch.setattr(runner, "_run_baseline", ctrl_c)
-    stopped = run_main(capsys, *args)
+    stopped = run_cli(*args)
     assert stopped.returncode == 130 and "interrupted" in stopped.stderr
     parts = out.with_name(out.name + ".parts")
     kept = {(r["index"], r["expected"], r["seconds"]) for p in parts.glob("*.jsonl")
@@ -110,7 +109,7 @@ def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, ch
     assert len(kept) == 3 * EPISODES + 2 and not out.exists()
     monkeypatch.setattr(runner, "_run_baseline", plan_baseline)
 
-    done = run_main(capsys, *args)
+    done = run_cli(*args)
     assert done.returncode == 0, done.stderr
     again = json.loads(out.read_text())
     assert kept <= {(n, c["per_context"]["expected"][n], c["per_context"]["seconds"][n])

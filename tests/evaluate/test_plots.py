@@ -11,7 +11,7 @@ import aehrl_core as ae
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate import plots
 from aehrl_core.evaluate.compare import comparison_rows
-from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli, run_main
+from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 QUEUE = EXAMPLES / "02-queue-for-one-operator"
@@ -326,10 +326,10 @@ def test_cli_timeline_and_map(tmp_path):
     assert_png(out)
 
 
-def test_cli_map_in_process(capsys, tmp_path):
+def test_cli_map_in_process(tmp_path):
     out = tmp_path / "map.svg"
-    proc = run_main(capsys, "plot", "map", f"{QUEUE}.context.json", f"{QUEUE}.plan.json", "--out", out,
-                    "--title", "queue")
+    proc = run_cli("plot", "map", f"{QUEUE}.context.json", f"{QUEUE}.plan.json", "--out", out,
+                   "--title", "queue")
     assert proc.returncode == 0, proc.stderr
     assert out.read_text().lstrip().startswith("<?xml")
 
@@ -350,10 +350,10 @@ def test_cli_attention_unknown_option_name(checkpoints, tmp_path):
     assert not (tmp_path / "a.png").exists()
 
 
-def test_cli_attention_by_index(checkpoints, capsys, tmp_path):
+def test_cli_attention_by_index(checkpoints, tmp_path):
     out = tmp_path / "att.png"
-    proc = run_main(capsys, "plot", "attention", checkpoints["aehrl4"], f"{QUEUE}.context.json", "--option", "1",
-                    "--out", out)
+    proc = run_cli("plot", "attention", checkpoints["aehrl4"], f"{QUEUE}.context.json", "--option", "1",
+                   "--out", out)
     assert proc.returncode == 0, proc.stderr
     assert_png(out)
 
@@ -364,16 +364,16 @@ def test_cli_attention_by_index(checkpoints, capsys, tmp_path):
     (["--option", "0", "--head", "2"], ["head 2 does not exist", "2 heads"]),
     (["--option", "0", "--attribute", "pois"], ["invalid choice: 'pois'"]),
 ])
-def test_cli_attention_bad_input(checkpoints, capsys, tmp_path, args, fragments):
-    proc = run_main(capsys, "plot", "attention", checkpoints["aehrl4"], f"{QUEUE}.context.json", *args,
-                    "--out", tmp_path / "a.png")
+def test_cli_attention_bad_input(checkpoints, tmp_path, args, fragments):
+    proc = run_cli("plot", "attention", checkpoints["aehrl4"], f"{QUEUE}.context.json", *args,
+                   "--out", tmp_path / "a.png")
     assert_one_line_error(proc, *fragments)
     assert not (tmp_path / "a.png").exists()
 
 
-def test_cli_attention_of_a_model_without_attention(checkpoints, capsys, tmp_path):
-    proc = run_main(capsys, "plot", "attention", checkpoints["hrl4"], f"{QUEUE}.context.json", "--option", "nav",
-                    "--out", tmp_path / "a.png")
+def test_cli_attention_of_a_model_without_attention(checkpoints, tmp_path):
+    proc = run_cli("plot", "attention", checkpoints["hrl4"], f"{QUEUE}.context.json", "--option", "nav",
+                   "--out", tmp_path / "a.png")
     assert_one_line_error(proc, "option 'nav' has no attention", "options with attention: none")
 
 
@@ -385,9 +385,9 @@ def test_cli_attention_of_a_model_without_attention(checkpoints, capsys, tmp_pat
     (["map", f"{QUEUE}.context.json", f"{QUEUE}.plan.json", "--out", "m.gif"], ["--out", "m.gif", ".png"]),
     (["pie", f"{QUEUE}.context.json"], ["invalid choice: 'pie'"]),
 ])
-def test_cli_mission_bad_input(capsys, tmp_path, monkeypatch, args, fragments):
+def test_cli_mission_bad_input(tmp_path, monkeypatch, args, fragments):
     monkeypatch.chdir(tmp_path)
-    proc = run_main(capsys, "plot", *args, "--out", tmp_path / "x.png") if "--out" not in args else \
-        run_main(capsys, "plot", *args)
+    proc = run_cli("plot", *args, "--out", tmp_path / "x.png") if "--out" not in args else \
+        run_cli("plot", *args)
     assert_one_line_error(proc, *fragments)
     assert not list(tmp_path.iterdir())

@@ -10,7 +10,7 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.errors import ArgumentError
-from helpers import EXAMPLES, TINY, assert_one_line_error, run_main
+from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli
 
 CONTEXTS = [EXAMPLES / "03-setting-a-random-plan.context.json", EXAMPLES / "02-queue-for-one-operator.context.json"]
 
@@ -60,20 +60,20 @@ def test_load_policy_takes_a_runs_uri(logged, monkeypatch):
     assert ae.load_policy(f"runs:/{result.run_id}/model").assign(CONTEXTS[0]) == local.assign(CONTEXTS[0])
 
 
-def test_a_bad_run_id_is_one_line(logged, capsys, monkeypatch):
+def test_a_bad_run_id_is_one_line(logged, monkeypatch):
     uri, result = logged
     with pytest.raises(ArgumentError, match=r"^runs:/0123456789abcdef/model: .*0123456789abcdef"):
         ae.load_policy("runs:/0123456789abcdef/model", tracking_uri=uri)
     with pytest.raises(ArgumentError, match=f"runs:/{result.run_id}/nothing"):
         ae.load_policy(f"runs:/{result.run_id}/nothing", tracking_uri=uri)
     monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
-    assert_one_line_error(run_main(capsys, "assign", "runs:/0123456789abcdef/model", CONTEXTS[0]),
-                          "runs:/0123456789abcdef/model")
+    assert_one_line_error(run_cli("assign", "runs:/0123456789abcdef/model", CONTEXTS[0]),
+                         "runs:/0123456789abcdef/model")
 
 
-def test_aehrl_assign_takes_a_runs_uri_and_its_store(logged, capsys, tmp_path):
+def test_aehrl_assign_takes_a_runs_uri_and_its_store(logged, tmp_path):
     uri, result = logged
     out = tmp_path / "plan.json"
-    assert run_main(capsys, "assign", f"runs:/{result.run_id}/model", str(CONTEXTS[0]), "--tracking-uri", uri,
-                    "--out", str(out)).returncode == 0
+    assert run_cli("assign", f"runs:/{result.run_id}/model", str(CONTEXTS[0]), "--tracking-uri", uri,
+                   "--out", str(out)).returncode == 0
     assert ae.load_plan(out, ae.load_context(CONTEXTS[0]))[0] == ae.load_policy(result.out).assign(CONTEXTS[0])

@@ -14,7 +14,7 @@ import torch
 import aehrl_core as ae
 from aehrl_core.errors import AehrlError, CheckpointError, ConfigError
 from aehrl_core.train import checkpoint as ck
-from helpers import AEHRL, EXAMPLES, GATE_PLUGIN, ROOT, assert_one_line_error, run_cli, run_main, with_gate_plugin
+from helpers import AEHRL, EXAMPLES, GATE_PLUGIN, ROOT, assert_one_line_error, run_cli, run_process, with_gate_plugin
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
         "validate_every": 2, "workers": 0, "threads": 1,
@@ -78,29 +78,29 @@ def test_tampered_checkpoint_fails_safely(tmp_path, monkeypatch):
     torch.save({"weights": _Payload()}, result.out / "model.pt")
     with pytest.raises(CheckpointError, match="refused to load"):
         ae.load_policy(result.out)
-    proc = run_cli("assign", result.out, CONTEXT, env={"AEHRL_PWNED": str(marker)})
+    proc = run_process("assign", result.out, CONTEXT, env={"AEHRL_PWNED": str(marker)})
     assert_one_line_error(proc, "model.pt", "not a plain weights file")
     assert not marker.exists()
 
 
-def test_train_refuses_bad_input_and_overwriting(tmp_path, capsys, one_torch_thread):
+def test_train_refuses_bad_input_and_overwriting(tmp_path, one_torch_thread):
     # in process: what the aehrl command runs, without paying torch's import five times
-    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lr=-1", "--out", tmp_path / "x",
-                                   "--no-tracking"), "--set", "lr")
-    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lrr=1", "--out", tmp_path / "x",
-                                   "--no-tracking"), "lrr", "unknown key")
-    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "imitation.budgt=1", "--out", tmp_path / "x",
-                                   "--no-tracking"), "imitation.budgt", "unknown key")
-    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--set", "lr.x=1", "--out", tmp_path / "x",
-                                   "--no-tracking"), "lr", "valid number")
-    assert_one_line_error(run_main(capsys, "train", "aehrl9", "--out", tmp_path / "x", "--no-tracking"), "no such file")
-    assert_one_line_error(run_main(capsys, "train", "aehrl4", "--tracking-uri", str(tmp_path / "mlruns"), "--out",
-                                   tmp_path / "x"), "file store is not supported")
+    assert_one_line_error(run_cli("train", "aehrl4", "--set", "lr=-1", "--out", tmp_path / "x",
+                                  "--no-tracking"), "--set", "lr")
+    assert_one_line_error(run_cli("train", "aehrl4", "--set", "lrr=1", "--out", tmp_path / "x",
+                                  "--no-tracking"), "lrr", "unknown key")
+    assert_one_line_error(run_cli("train", "aehrl4", "--set", "imitation.budgt=1", "--out", tmp_path / "x",
+                                  "--no-tracking"), "imitation.budgt", "unknown key")
+    assert_one_line_error(run_cli("train", "aehrl4", "--set", "lr.x=1", "--out", tmp_path / "x",
+                                  "--no-tracking"), "lr", "valid number")
+    assert_one_line_error(run_cli("train", "aehrl9", "--out", tmp_path / "x", "--no-tracking"), "no such file")
+    assert_one_line_error(run_cli("train", "aehrl4", "--tracking-uri", str(tmp_path / "mlruns"), "--out",
+                                  tmp_path / "x"), "file store is not supported")
     assert not (tmp_path / "x").exists()
     done = ae.train_model("hrl2", "setting_a", iterations=2, out=tmp_path / "done", tracking=False, overrides=TINY,
                           progress=False)
     before = (done.out / "model.pt").read_bytes()
-    assert_one_line_error(run_main(capsys, "train", "hrl2", "--out", done.out, "--no-tracking"), "--resume")
+    assert_one_line_error(run_cli("train", "hrl2", "--out", done.out, "--no-tracking"), "--resume")
     assert (done.out / "model.pt").read_bytes() == before
     with pytest.raises(ConfigError):
         ae.train_model("aehrl4", overrides={"samples_per_context": 1}, tracking=False, out=tmp_path / "y")
@@ -142,7 +142,7 @@ def _mlflow_metrics(uri, run_id) -> dict[str, dict[int, float]]:
 @pytest.mark.slow  # ~15 s each on the 2-core machine
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_killed_run_resumes_and_logs_what_an_uninterrupted_run_logs(tmp_path, how, mlflow_store, uninterrupted,
-                                                                    gated_trainer, capsys):
+                                                                    gated_trainer):
     from mlflow.tracking import MlflowClient
 
     uri, out, gate = mlflow_store(), tmp_path / "run", tmp_path / "gate"
@@ -166,7 +166,7 @@ def test_killed_run_resumes_and_logs_what_an_uninterrupted_run_logs(tmp_path, ho
     assert client.get_run(run_id).info.status == ("KILLED" if how == signal.SIGTERM else "RUNNING")
     assert sorted(_mlflow_metrics(uri, run_id)["train/score_mean"]) == list(range(KILL_AT))
 
-    resumed = run_main(capsys, "train", "--resume", out, "--tracking-uri", uri, "--quiet")  # no gate here
+    resumed = run_cli("train", "--resume", out, "--tracking-uri", uri, "--quiet")  # no gate here
     assert resumed.returncode == 0, resumed.stderr
     assert client.get_run(run_id).info.status == "FINISHED"
     expected = _metrics(uninterrupted)
