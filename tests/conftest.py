@@ -13,6 +13,17 @@ import pytest
 from helpers import EXAMPLES, GATE_PLUGIN, with_gate_plugin
 
 
+def pytest_collection_modifyitems(items) -> None:
+    """The longest files first, by the sum of their tests' ``slow(seconds=N)``: xdist (``--dist loadfile``)
+    hands files to its workers in this order, so the long ones start at once and the short ones fill in
+    at the end (in collection order they came last, and one worker waited for the other)."""
+    cost: dict = {}
+    for item in items:
+        for mark in item.iter_markers("slow"):
+            cost[item.path] = cost.get(item.path, 0) + mark.kwargs.get("seconds", 10)
+    items.sort(key=lambda item: -cost.get(item.path, 0))  # stable: a file's tests stay together, in order
+
+
 @pytest.fixture(scope="session")
 def setting_a():
     import aehrl_core as ae

@@ -37,7 +37,7 @@ def _report_rows(report: dict) -> set[tuple]:
             for c in report["contenders"] for n in range(report["episodes"])}
 
 
-@pytest.mark.slow  # ~60 s on the 2-core machine
+@pytest.mark.slow(seconds=32)
 def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothing(tmp_path, monkeypatch, capsys,
                                                                                    mlflow_store, one_torch_thread):
     from mlflow.tracking import MlflowClient
@@ -120,7 +120,7 @@ def test_bad_demo_options_stop_it_in_one_line(tmp_path, monkeypatch, capsys, arg
     assert not (tmp_path / "demo").exists()
 
 
-@pytest.mark.slow  # ~25 s on the 2-core machine
+@pytest.mark.slow(seconds=12)
 def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_path, monkeypatch, capsys,
                                                                           mlflow_store, one_torch_thread):
     monkeypatch.chdir(tmp_path)

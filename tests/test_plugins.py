@@ -87,7 +87,7 @@ def quadruped_site(tmp_path_factory):
     return target
 
 
-@pytest.mark.slow  # pip install + six CLI subprocesses: ~23 s
+@pytest.mark.slow(seconds=13)  # pip install + six CLI subprocesses
 def test_installed_plugin_appears_and_is_usable(quadruped_site, tmp_path):
     env = {"PYTHONPATH": str(quadruped_site)}
     listing = run_process("plugins", env=env)

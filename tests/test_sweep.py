@@ -130,6 +130,7 @@ def served_store(_migrated_store, tmp_path_factory):
     stop_server(server)
 
 
+@pytest.mark.slow(seconds=58)
 def test_smoke_sweep_writes_every_run_once_to_one_sqlite_store(tmp_path, served_store, local_ray):
     from mlflow.tracking import MlflowClient
 

@@ -19,6 +19,7 @@ from helpers import AEHRL, ROOT, metric_steps, sweep_runs, with_gate_plugin
 DATA = ROOT / "tests" / "data" / "sweep"
 
 
+@pytest.mark.slow(seconds=93)
 def test_killed_sweep_leaves_nothing_behind_and_its_rerun_skips_finished_cells(tmp_path, mlflow_store, request):
     from aehrl_core.sweep import sweep
 

@@ -24,7 +24,7 @@ tracker.end()
 """
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=15)
 def test_concurrent_writers_to_one_sqlite_store_lose_nothing(mlflow_store):
     from mlflow.tracking import MlflowClient
 

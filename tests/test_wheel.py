@@ -33,7 +33,7 @@ def _build_wheel(tmp_path: Path) -> Path:
     return wheel
 
 
-@pytest.mark.slow  # build + install + a one-iteration training run: ~30 s on the 2-core machine
+@pytest.mark.slow(seconds=17)  # build + install + a one-iteration training run
 def test_wheel_carries_the_bundled_files_and_runs_outside_the_checkout(tmp_path):
     wheel = _build_wheel(tmp_path)
     names = set(zipfile.ZipFile(wheel).namelist())

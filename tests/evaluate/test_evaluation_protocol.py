@@ -88,7 +88,6 @@ def test_every_contender_scores_what_a_fresh_simulation_of_its_plans_scores(repo
         [row["expected"] for row in _per_context(entries["RA"])]
 
 
-@pytest.mark.slow  # ~25 s on the 2-core machine
 def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, checkpoint, tmp_path, monkeypatch):
     out = tmp_path / "again.json"
     args = ["evaluate", checkpoint, "random", "greedy", f"local_search@{BUDGET}", "--episodes", EPISODES,

@@ -32,7 +32,7 @@ from aehrl_core.tracking import (
 )
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=25)
 def test_all_four_contenders_side_by_side_among_the_top_level_runs(tmp_path, monkeypatch, mlflow_store):
     from mlflow.tracking import MlflowClient
 

@@ -77,7 +77,7 @@ def _servers_on(port: int) -> list[int]:
     return found
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=31)
 def test_training_and_evaluation_runs_through_a_server(tmp_path, mlflow_store):
     proc, url = start_server(mlflow_store(), artifacts=tmp_path / "artifacts",
                              log=tmp_path / "server.log")
@@ -155,6 +155,7 @@ def test_training_and_evaluation_runs_through_a_server(tmp_path, mlflow_store):
     assert not answers(url)
 
 
+@pytest.mark.slow(seconds=24)
 def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_path, mlflow_store):
     port = free_port()
     url = f"http://127.0.0.1:{port}"

@@ -116,7 +116,7 @@ def test_bound_with_a_deadline_is_above_every_baseline_plan(setting_a):
     assert all(scenario.upper_bound(c) < setting_a.upper_bound(c) for c in contexts[:5])
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=9)
 def test_bound_is_above_every_plan_of_a_trained_policy(setting_a, tmp_path):
     """One PPO iteration of AeHRL4 (a policy that decodes real plans, not a good one) on 100 contexts."""
     tiny = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,

@@ -116,7 +116,7 @@ def test_physics_is_deterministic(setting_a):
     assert first == again  # exactly: no randomness, nothing carried between calls
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=27)
 def test_spec_5_physics_expected_score_within_two_percent_of_the_points(setting_a):
     """Mean |physics - kinematic| expected score over 50 setting-a contexts with random plans <= 2 % of the points."""
     gaps, points, differ = [], [], 0

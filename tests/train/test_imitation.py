@@ -49,6 +49,7 @@ def test_the_teachers_index_arrays_simulate_to_the_score_of_its_plan():
         assert scenario.expected(scenario.compile(context), choice)[0] == pytest.approx(want, abs=1e-9)
 
 
+@pytest.mark.slow(seconds=15)
 def test_the_warm_start_learns_the_teachers_decisions(one_torch_thread):
     trainer = _trainer({"iterations": 6, "teacher": "greedy", "steps": 6, "minibatch": 8})
     nll = [trainer.iteration()["imitation/nll_per_poi"] for _ in range(6)]
@@ -69,6 +70,7 @@ def test_the_warm_start_learns_the_teachers_decisions(one_torch_thread):
         assert agreement(trainer) > agreement(fresh) + 0.2
 
 
+@pytest.mark.slow(seconds=11)
 def test_a_resumed_warm_start_goes_on_as_an_uninterrupted_one(one_torch_thread):
     imitation = {"iterations": 3, "teacher": "local_search", "budget": 20, "steps": 2, "minibatch": 4}
     whole = _trainer(imitation)

@@ -29,7 +29,7 @@ def _metrics(out):
     return [{k: v for k, v in row.items() if not k.startswith(TIMED)} for row in rows]
 
 
-@pytest.mark.slow  # ~35 s on the 2-core machine
+@pytest.mark.slow(seconds=14)
 def test_same_seed_same_losses_and_plan(tmp_path):
     runs = [ae.train_model("aehrl4", "setting_a", iterations=3, seed=5, out=tmp_path / f"r{n}", tracking=False,
                            overrides=TINY, progress=False) for n in range(2)]
@@ -139,7 +139,7 @@ def _mlflow_metrics(uri, run_id) -> dict[str, dict[int, float]]:
             for key in client.get_run(run_id).data.metrics}
 
 
-@pytest.mark.slow  # ~15 s each on the 2-core machine
+@pytest.mark.slow(seconds=23)
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM])
 def test_killed_run_resumes_and_logs_what_an_uninterrupted_run_logs(tmp_path, how, mlflow_store, uninterrupted,
                                                                     gated_trainer):
