@@ -157,6 +157,9 @@ def test_smoke_sweep_writes_every_run_once_to_one_sqlite_store(tmp_path, served_
     report = (tmp_path / "out" / "compare" / "setting_a" / "comparison.md").read_text()
     for row in ("| HRL2 | 2 |", "| AtRL | 2 |", "| RA | 1 |", "| greedy | 1 |"):
         assert row in report
+    curves = tmp_path / "out" / "compare" / "setting_a" / "curves.png"  # the two seeds of each model as a band
+    assert curves.read_bytes()[:4] == b"\x89PNG"
+    assert str(curves) in json.loads((tmp_path / "out" / "sweep.json").read_text())["comparisons"]["setting_a"]
 
 
 def test_a_failing_cell_is_reported_and_the_others_finish(tmp_path, served_store, local_ray):

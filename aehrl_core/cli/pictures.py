@@ -1,4 +1,5 @@
-"""``aehrl plot``: pictures of one mission (timeline, map) and of a trained model's attention."""
+"""``aehrl plot``: pictures of one mission (timeline, map), of a trained model's attention, of training runs
+across seeds (curves) and of an evaluation report (pareto)."""
 
 from __future__ import annotations
 
@@ -39,6 +40,13 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--head", default="mean", help="'mean' over heads or a head index")
     p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
     p.set_defaults(handler=cmd_attention)
+
+    p = figures.add_parser("curves", help="validation score against simulated plans and seconds, seeds as bands")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="directories written by aehrl train (one setting; "
+                                                          "the seeds of a model make its band)")
+    p.add_argument("--out", required=True, metavar="FILE.png", help="picture to write (.png, .svg or .pdf)")
+    p.add_argument("--title", default="", help="title above the picture")
+    p.set_defaults(handler=cmd_curves)
 
     p = figures.add_parser("pareto", help="APS against planning time per plan for every contender of a report")
     p.add_argument("report", metavar="REPORT.json", help="report written by aehrl evaluate")
@@ -86,6 +94,18 @@ def cmd_attention(args: argparse.Namespace) -> int:
     context = ae.load_context(args.context, scenario=policy.scenario)
     attention = policy.attention(context)
     picture = plots.attention_map(context, attention, option, out, attribute=args.attribute, head=args.head)
+    print(f"wrote {picture.path}")
+    return 0
+
+
+def cmd_curves(args: argparse.Namespace) -> int:
+    out = _out(args.out)
+    by_setting = plots.run_curves(args.runs)
+    if len(by_setting) > 1:
+        raise AehrlError(f"these runs are of {len(by_setting)} settings ({', '.join(sorted(by_setting))}): "
+                         "draw one setting at a time")
+    ((setting, runs),) = by_setting.items()
+    picture = plots.learning_curves(runs, out, title=args.title or f"learning curves on {setting}")
     print(f"wrote {picture.path}")
     return 0
 

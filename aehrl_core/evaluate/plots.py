@@ -1,4 +1,5 @@
-"""Pictures: training curve, mission timeline and map, HCA attention heat map, comparison bar chart.
+"""Pictures: training curve, learning curves across seeds, mission timeline and map, HCA attention heat map,
+comparison bar chart, pareto front.
 
 Each picture function returns a :class:`Picture` holding exactly the data it drew, so tests check
 data, not pixels. matplotlib is imported lazily with the Agg backend (no display needed).
@@ -414,3 +415,106 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
         ax.legend(fontsize=8, frameon=False, loc="lower right")
     fig.tight_layout()
     return Picture(_save(fig, path), {"points": points, "search_curve": [(p[1], p[2]) for p in search]})
+
+
+# --------------------------------------------------------------------------- learning curves across seeds
+
+#: the disjoint phases of a training iteration (forward and backward are parts of the update)
+TIME_PHASES = ("time/teacher_s", "time/rollout_s", "time/simulate_s", "time/update_s")
+
+
+def curve_points(meta: dict[str, Any], history: list[dict[str, Any]]) -> list[tuple[int, float, float]]:
+    """A training run's validation scores as ``(simulated plans, training seconds, score)`` up to each check.
+
+    Plans: a PPO iteration simulates ``batch_contexts x samples_per_context`` plans, a warm-start
+    iteration its teacher's ``batch_contexts x imitation.budget``; seconds: each iteration's phases
+    (:data:`TIME_PHASES`), validation not counted. ``meta`` is the run's ``model.yaml``, ``history`` the
+    rows of its ``metrics.jsonl``.
+    """
+    trainer = meta["trainer"]
+    imitation = trainer.get("imitation") or {}
+    warm = int(imitation.get("iterations", 0))
+    plans, seconds, points = 0, 0.0, []
+    for row in history:
+        per_context = int(imitation["budget"]) if row["iteration"] < warm else int(trainer["samples_per_context"])
+        plans += int(trainer["batch_contexts"]) * per_context
+        seconds += sum(float(row.get(key, 0.0)) for key in TIME_PHASES)
+        if "val/score_mean" in row:
+            points.append((plans, seconds, float(row["val/score_mean"])))
+    return points
+
+
+#: trainer settings that change how fast a run goes, not what it learns: runs differing only in these are seeds
+#: of one configuration
+_NOT_CONFIG = ("threads", "workers", "iterations")
+
+
+def run_curves(directories: list[str | Path]) -> dict[str, list[dict[str, Any]]]:
+    """Training run folders -> ``{setting: [{"model", "seed", "points"}, ...]}``, for :func:`learning_curves`.
+
+    ``model`` is the model's name, or, where one model comes with several trainer configurations, the
+    name and the first folder of each (``AeHRL4 (run-a)``), so that only seeds of one configuration share
+    a line.
+    """
+    from aehrl_core.train import checkpoint as ck  # defers torch
+
+    runs = []
+    for directory in directories:
+        meta = ck.load_meta(Path(directory))
+        trainer = {k: v for k, v in meta["trainer"].items() if k not in _NOT_CONFIG}
+        trainer["imitation"] = {k: v for k, v in (trainer.get("imitation") or {}).items() if k != "cache"}
+        runs.append((meta, Path(directory), repr(sorted(trainer.items())), ck.load_history(directory)))
+    configs: dict[tuple[str, str], str] = {}
+    for meta, directory, config, _ in runs:
+        configs.setdefault((meta["model"], config), directory.name)
+    by_setting: dict[str, list[dict[str, Any]]] = {}
+    for meta, _, config, history in runs:
+        several = sum(model == meta["model"] for model, _ in configs) > 1
+        label = f"{meta['model']} ({configs[meta['model'], config]})" if several else meta["model"]
+        by_setting.setdefault(meta["setting"], []).append(
+            {"model": label, "seed": meta["seed"], "points": curve_points(meta, history)})
+    return by_setting
+
+
+def learning_curves(runs: list[dict[str, Any]], path: str | Path, *, title: str = "") -> Picture:
+    """Validation score against simulated plans (left) and training seconds (right), a line per model.
+
+    ``runs``: ``{"model": label, "seed": seed, "points": curve_points(...)}`` per training run. A model's
+    line is the mean over its seeds at each validation, its band ± one standard deviation across the
+    seeds (none for one seed); its seeds are cut to the validations every one of them reached, and x is
+    the mean over the seeds (the same plans for every seed of one configuration; the seconds differ).
+    """
+    plt = _pyplot()
+    by_model: dict[str, list[dict[str, Any]]] = {}
+    for run in runs:
+        by_model.setdefault(run["model"], []).append(run)
+    lines: dict[str, dict[str, Any]] = {}
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    for n, (model, group) in enumerate(by_model.items()):
+        checks = min(len(run["points"]) for run in group)
+        if checks == 0:
+            continue
+        points = np.array([run["points"][:checks] for run in group], dtype=float)  # seeds x checks x 3
+        mean = points.mean(axis=0)
+        std = points[:, :, 2].std(axis=0, ddof=1) if len(group) > 1 else np.zeros(checks)
+        seeds = sorted(run["seed"] for run in group)
+        for ax, column in zip(axes, (0, 1)):
+            ax.plot(mean[:, column], mean[:, 2], "o-", ms=3, lw=1.8, color=f"C{n % 10}",
+                    label=f"{model}, seed{'s' if len(seeds) > 1 else ''} {', '.join(map(str, seeds))}")
+            if len(group) > 1:
+                ax.fill_between(mean[:, column], mean[:, 2] - std, mean[:, 2] + std, color=f"C{n % 10}",
+                                alpha=0.2, lw=0)
+        lines[model] = {"seeds": seeds, "plans": mean[:, 0].tolist(), "seconds": mean[:, 1].tolist(),
+                        "mean": mean[:, 2].tolist(), "std": std.tolist()}
+    if not lines:
+        plt.close(fig)
+        raise AehrlError("no validation score in these runs: nothing to draw")
+    axes[0].set_xlabel("simulated plans (training)")
+    axes[1].set_xlabel("training seconds (validation not counted)")
+    axes[0].set_ylabel("validation score (greedy), mean over seeds ± std")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, frameon=False, loc="lower right")
+    fig.suptitle(title or "learning curves")
+    fig.tight_layout()
+    return Picture(_save(fig, path), {"lines": lines})

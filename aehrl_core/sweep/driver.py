@@ -102,6 +102,8 @@ def sweep(source: str | Path, *, address: str | None = None, max_concurrent: int
                                 max_concurrent=max_concurrent, progress=progress))
     outcomes = {cell.id: outcomes[cell.id] for cell in cells}
     comparisons = _compare(outcomes, out)
+    for setting, picture in _curves(cells, outcomes, out).items():
+        comparisons.setdefault(setting, []).append(picture)
     result = SweepResult(config.name, out, outcomes, comparisons, time.time() - started)
     summary = {"name": config.name, "seconds": round(result.seconds, 1), "tracking_uri": uri,
                "cells": {k: asdict(v) for k, v in outcomes.items()}, "comparisons": comparisons}
@@ -241,6 +243,20 @@ def _compare(outcomes: dict[str, CellOutcome], out: Path) -> dict[str, list[str]
             by_setting.setdefault(outcome.setting, []).append(outcome.report)
     return {setting: compare(paths, out / "compare" / setting)[setting]["files"]
             for setting, paths in by_setting.items()}
+
+
+def _curves(cells: list[Cell], outcomes: dict[str, CellOutcome], out: Path) -> dict[str, str]:
+    """Per setting, the finished training cells' learning curves (seeds as bands): ``compare/<setting>/curves.png``."""
+    from aehrl_core.evaluate import plots
+
+    from aehrl_core.train import checkpoint as ck  # defers torch
+
+    trained = [str(model) for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"
+               if (model := Path(c.out) / "model").joinpath(ck.HISTORY).is_file()]  # a folder deleted since: left out
+    return {setting: str(plots.learning_curves(runs, out / "compare" / setting / "curves.png",
+                                               title=f"{setting}: validation score over training").path)
+            for setting, runs in plots.run_curves(trained).items()
+            if any(run["points"] for run in runs)}
 
 
 def _plain(text: str) -> str:

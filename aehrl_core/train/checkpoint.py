@@ -11,6 +11,7 @@ honour the umask.
 
 from __future__ import annotations
 
+import json
 import pickle
 import platform
 import re
@@ -27,6 +28,7 @@ from aehrl_core.version import __version__
 
 FORMAT = "aehrl-checkpoint/1"
 WEIGHTS, META, STATE = "model.pt", "model.yaml", "checkpoint.pt"
+HISTORY = "metrics.jsonl"  #: a row of metrics per iteration
 
 
 def save_tensors(obj: Any, path: Path) -> None:
@@ -95,6 +97,23 @@ def load_meta(directory: Path) -> dict[str, Any]:
     if missing:
         raise CheckpointError(f"{path}: incomplete, no {', '.join(missing)}")
     return meta
+
+
+def load_history(directory: Path) -> list[dict[str, Any]]:
+    """A run's metrics, one row per iteration done (its ``metrics.jsonl``)."""
+    path = Path(directory) / HISTORY
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CheckpointError(f"{directory}: no readable {HISTORY} "
+                              f"({getattr(exc, 'strerror', None) or 'not UTF-8 text'})") from None
+    rows = []
+    for number, line in enumerate(lines, 1):
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError as exc:
+            raise CheckpointError(f"{path}:{number}: not a JSON line ({exc.msg})") from None
+    return rows
 
 
 def versions() -> dict[str, str]:

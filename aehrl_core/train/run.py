@@ -222,7 +222,7 @@ def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trai
     if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
         tracker.log_metrics([row for row in rows if row[0] not in logged])
     ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
-    with open(out / "metrics.jsonl", "w", encoding="utf-8") as fh:
+    with open(out / ck.HISTORY, "w", encoding="utf-8") as fh:
         for row in run_state["history"]:
             fh.write(json.dumps(row) + "\n")
     rows.clear()
@@ -253,8 +253,8 @@ def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
 
         if (out / ck.WEIGHTS).exists():
             pyfunc.log_model(tracker, out)  # model/: an MLflow pyfunc model
-        if (out / "metrics.jsonl").exists():
-            tracker.log_artifact(out / "metrics.jsonl")
+        if (out / ck.HISTORY).exists():
+            tracker.log_artifact(out / ck.HISTORY)
         tracker.log_artifact(curve)
         try:
             hierarchy_file = hierarchy_path(meta["model"])
