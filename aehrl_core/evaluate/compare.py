@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import re
 import zlib
 from collections.abc import Sequence
@@ -81,7 +82,11 @@ def _pool(pooled: dict[str, Any], entry: dict[str, Any]) -> dict[str, Any]:
 
 
 def _reference(contenders: dict[str, Any]) -> str | None:
-    return next((name for name in contenders if name.startswith("local_search")), None)
+    """The local search every row is divided by: the one with the largest budget (``local_search@8000``
+    before ``local_search@500``; a plain ``local_search`` runs the scenario's default, the paper's budget)."""
+    searches = [name for name in contenders if name.startswith("local_search")]
+    budget = {name: float(m.group(1)) if (m := re.search(r"@(\d+)$", name)) else math.inf for name in searches}
+    return max(searches, key=budget.__getitem__, default=None)
 
 
 def _per_seed(entry: dict[str, Any]) -> list[list[float]]:

@@ -53,3 +53,14 @@ def test_stars_per_opponent_ahead_of_one_behind_the_other():
     tests = aehrl_row(rows)["tests"]
     assert tests["RA"]["stars"] == "****" and tests["AtRL"]["stars"] == ""
     assert tests["AtRL"]["diff"] == pytest.approx(-90.0)
+
+
+def test_every_ratio_is_to_the_local_search_of_the_largest_budget():
+    # 500 calls score 100, 8000 calls 200: a row's ÷ local_search divides by the 8000 (listed second)
+    rows = comparison_rows({"AeHRL4": entry(AHEAD), "local_search@500": entry([100.0] * 4),
+                            "local_search@8000": entry([200.0] * 4)})
+    assert {r["model"]: r["ratio_to_local_search"] for r in rows} == pytest.approx(
+        {"AeHRL4": 193.0 / 200.0, "local_search@500": 0.5, "local_search@8000": 1.0})
+    plain = comparison_rows({"local_search@2000": entry([100.0] * 4), "local_search": entry([200.0] * 4)})
+    assert {r["model"]: r["ratio_to_local_search"] for r in plain} == pytest.approx(
+        {"local_search@2000": 0.5, "local_search": 1.0})  # no budget named: the scenario's default, the largest
