@@ -248,11 +248,10 @@ def _compare(outcomes: dict[str, CellOutcome], out: Path) -> dict[str, list[str]
 def _curves(cells: list[Cell], outcomes: dict[str, CellOutcome], out: Path) -> dict[str, str]:
     """Per setting, the finished training cells' learning curves (seeds as bands): ``compare/<setting>/curves.png``."""
     from aehrl_core.evaluate import plots
-
     from aehrl_core.train import checkpoint as ck  # defers torch
 
-    trained = [str(model) for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"
-               if (model := Path(c.out) / "model").joinpath(ck.HISTORY).is_file()]  # a folder deleted since: left out
+    models = [Path(c.out) / "model" for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"]
+    trained = [str(m) for m in models if (m / ck.HISTORY).is_file()]  # a folder deleted since: left out
     return {setting: str(plots.learning_curves(runs, out / "compare" / setting / "curves.png",
                                                title=f"{setting}: validation score over training").path)
             for setting, runs in plots.run_curves(trained).items()
