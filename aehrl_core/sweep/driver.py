@@ -32,6 +32,7 @@ from tqdm import tqdm
 
 from aehrl_core.config.sweep import Cell, SweepConfig, load_sweep, plan_cells
 from aehrl_core.errors import AehrlError
+from aehrl_core.evaluate import plots
 from aehrl_core.guard import start_guard, stop_guard, stop_last
 from aehrl_core.signals import interrupt_on_sigterm
 from aehrl_core.sweep.cell import REPORT, run_cell
@@ -247,7 +248,6 @@ def _compare(outcomes: dict[str, CellOutcome], out: Path) -> dict[str, list[str]
 
 def _curves(cells: list[Cell], outcomes: dict[str, CellOutcome], out: Path) -> dict[str, str]:
     """Per setting, the finished training cells' learning curves (seeds as bands): ``compare/<setting>/curves.png``."""
-    from aehrl_core.evaluate import plots
     from aehrl_core.train import checkpoint as ck  # defers torch
 
     models = [Path(c.out) / "model" for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"]
