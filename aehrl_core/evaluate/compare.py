@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate.plots import comparison_chart
+from aehrl_core.evaluate.plots import comparison_chart, search_budget
 from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
                                        seed_welch, stars, welch)
@@ -85,8 +85,7 @@ def _reference(contenders: dict[str, Any]) -> str | None:
     """The local search every row is divided by: the one with the largest budget (``local_search@8000``
     before ``local_search@500``; a plain ``local_search`` runs the scenario's default, the paper's budget)."""
     searches = [name for name in contenders if name.startswith("local_search")]
-    budget = {name: float(m.group(1)) if (m := re.search(r"@(\d+)$", name)) else math.inf for name in searches}
-    return max(searches, key=budget.__getitem__, default=None)
+    return max(searches, key=lambda name: search_budget(name) or math.inf, default=None)
 
 
 def _per_seed(entry: dict[str, Any]) -> list[list[float]]:
@@ -205,8 +204,8 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
              f"[low, high] its {level:.0%} two-level bootstrap interval ({resamples} resamples of the contexts, "
              "shared by every seed, and of each side's seeds), Holm p corrected over this table's AeHRL "
              "comparisons; the stars follow Holm p. (contexts): Welch's two-sided t-test on the per-context "
-             "scores of all seeds, and paired p, a paired t-test on the same contexts; secondary, starred only where no seed-level test "
-             "is possible.", "",
+             "scores of all seeds, and paired p, a paired t-test on the same contexts; secondary, starred only "
+             "where no seed-level test is possible.", "",
              head, "|" + "---|" * (9 + 2 * len(tests))]
     for row in rows:
         m = _FAMILY.match(row["model"])

@@ -8,6 +8,7 @@ data, not pixels. matplotlib is imported lazily with the Agg backend (no display
 from __future__ import annotations
 
 import re
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -380,6 +381,13 @@ def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str
 _BUDGET = re.compile(r"@(\d+)$")
 
 
+def search_budget(label: str) -> int | None:
+    """The simulations of a ``local_search@N`` contender, from its label; None for any other contender and
+    for a plain ``local_search`` (which runs its scenario's default)."""
+    m = _BUDGET.search(label) if label.startswith("local_search") else None
+    return int(m.group(1)) if m else None
+
+
 def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Picture:
     """APS with its standard error against planning time per plan (log scale), one point per contender.
 
@@ -394,8 +402,8 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
         n = max(1, len(c.get("per_context", {}).get("expected", [])) or int(s.get("n", 1)))
         points.append((c["label"], float(s["ms_per_plan"]), float(s["aps"]), float(s["aps_std"]) / np.sqrt(n)))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    search = sorted((int(_BUDGET.search(label).group(1)), ms, aps, se) for label, ms, aps, se in points
-                    if label.startswith("local_search") and _BUDGET.search(label))
+    search = sorted((budget, ms, aps, se) for label, ms, aps, se in points
+                    if (budget := search_budget(label)) is not None)
     if len(search) > 1:
         ax.plot([p[1] for p in search], [p[2] for p in search], color="#555555", lw=1, zorder=1,
                 label="local search, budget in simulations")
@@ -459,20 +467,21 @@ def run_curves(directories: list[str | Path]) -> dict[str, list[dict[str, Any]]]
     from aehrl_core.train import checkpoint as ck  # defers torch
 
     runs = []
-    for directory in directories:
-        meta = ck.load_meta(Path(directory))
+    for directory in map(Path, directories):
+        meta = ck.load_meta(directory)
         trainer = {k: v for k, v in meta["trainer"].items() if k not in _NOT_CONFIG}
         trainer["imitation"] = {k: v for k, v in (trainer.get("imitation") or {}).items() if k != "cache"}
-        runs.append((meta, Path(directory), repr(sorted(trainer.items())), ck.load_history(directory)))
-    configs: dict[tuple[str, str], str] = {}
-    for meta, directory, config, _ in runs:
-        configs.setdefault((meta["model"], config), directory.name)
+        points = curve_points(meta, ck.load_history(directory))
+        runs.append((meta, directory.name, repr(sorted(trainer.items())), points))
+    first: dict[tuple[str, str], str] = {}  #: (model, configuration) -> the folder it first came in
+    for meta, name, config, _ in runs:
+        first.setdefault((meta["model"], config), name)
+    configurations = Counter(model for model, _ in first)
     by_setting: dict[str, list[dict[str, Any]]] = {}
-    for meta, _, config, history in runs:
-        several = sum(model == meta["model"] for model, _ in configs) > 1
-        label = f"{meta['model']} ({configs[meta['model'], config]})" if several else meta["model"]
-        by_setting.setdefault(meta["setting"], []).append(
-            {"model": label, "seed": meta["seed"], "points": curve_points(meta, history)})
+    for meta, _, config, points in runs:
+        model = meta["model"]
+        label = model if configurations[model] == 1 else f"{model} ({first[model, config]})"
+        by_setting.setdefault(meta["setting"], []).append({"model": label, "seed": meta["seed"], "points": points})
     return by_setting
 
 
