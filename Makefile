@@ -11,7 +11,7 @@ export MPLBACKEND := Agg
 $(STAMP): pyproject.toml plugins/surveillance/pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 'setuptools>=77'  # the wheel test builds without isolation
-	$(PY) -m pip install --quiet -e '.[dev,ray]' -e plugins/surveillance
+	$(PY) -m pip install --quiet --no-compile -e '.[dev,ray]' -e plugins/surveillance  # .pyc on first import: 2 min less
 	@touch $(STAMP)
 
 install: $(STAMP)

@@ -34,12 +34,18 @@ from aehrl_core.train.config import ImitationConfig
 from aehrl_core.train.rollout import ContextKey, Job
 
 
-def teach(scenario, jobs: Sequence[tuple[ContextKey, str, int | None, int]]) -> list[dict[str, np.ndarray]]:
-    """The teacher's plan of each ``(context key, baseline, budget, seed)`` as the simulator's index arrays."""
+#: ``(context key, baseline, budget, seed, start)``: one plan asked of the teacher; ``start`` (index
+#: arrays or None) is the only plan its search may start from
+TeacherJob = tuple[ContextKey, str, "int | None", int, "dict[str, np.ndarray] | None"]
+
+
+def teach(scenario, jobs: Sequence[TeacherJob]) -> list[dict[str, np.ndarray]]:
+    """The teacher's plan of each job as the simulator's index arrays."""
     out = []
-    for key, name, budget, seed in jobs:
+    for key, name, budget, seed, start in jobs:
         context = scenario.context(*key)
-        plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget)
+        given = {} if start is None else {"start_plans": [start], "structured": False}
+        plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget, **given)
         out.append(scenario.check(plan, context).choice)
     return out
 
@@ -67,10 +73,12 @@ class Imitation:
         cfg, policy = self.config, trainer.policy
         t0 = time.perf_counter()
         seeds = self.rng.integers(0, 2**31, len(keys)).tolist()
-        jobs = [(k, cfg.teacher, cfg.budget, s) for k, s in zip(keys, seeds)]
+        fresh = ContextBatch.from_contexts(trainer.scenario, contexts)
+        polish = cfg.polish_from is not None and trainer.iterations_done >= cfg.polish_from
+        starts, start_score = self._own_best(trainer, keys, fresh) if polish else ([None] * len(keys), None)
+        jobs = [(k, cfg.teacher, cfg.budget, s, st) for k, s, st in zip(keys, seeds, starts)]
         taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
-        fresh = ContextBatch.from_contexts(trainer.scenario, contexts)
         if self._features is None and self.indices:  # a resumed buffer: its contexts regenerated once
             self._features = ContextBatch.from_contexts(
                 trainer.scenario, [trainer.scenario.context("train", trainer.seed, i) for i in self.indices])
@@ -103,17 +111,34 @@ class Imitation:
         return {"train/score_mean": float(np.mean([r.score for r in own])),
                 "train/makespan_mean": float(np.mean([r.makespan for r in own])),
                 "imitation/teacher_score_mean": float(np.mean([r.score for r in teacher])),
+                **({"imitation/start_score_mean": start_score} if polish else {}),
                 "imitation/nll_per_poi": nll, "imitation/buffer": float(len(self.indices)),
                 "time/teacher_s": t1 - t0, "time/rollout_s": t2 - t1, "time/update_s": t3 - t2}
 
-    def _taught(self, trainer, jobs: list) -> list[dict[str, np.ndarray]]:
-        """The teacher's plans of ``jobs``: from the cache when it has them, else searched (and cached)."""
+    def _own_best(self, trainer, keys: list[ContextKey], fresh: ContextBatch) -> tuple[list[dict[str, np.ndarray]],
+                                                                                       float]:
+        """Per context, the policy's best plan by the simulator (its greedy plan or one of ``polish_samples - 1``
+        sampled ones; the greedy plan wins ties), and the mean score of these plans."""
+        policy, n = trainer.policy, self.config.polish_samples
+        policy.eval()
+        with torch.no_grad():
+            greedy = policy.choices(policy(fresh.to(trainer.device), greedy=True).actions)
+            drawn = policy.choices(policy(fresh.repeat(n - 1).to(trainer.device), generator=trainer.generator)
+                                   .actions) if n > 1 else []
+        plans = [[greedy[c]] + drawn[c * (n - 1):(c + 1) * (n - 1)] for c in range(len(keys))]
+        scored = trainer.scorer.score([Job(k, p) for k, p in zip(keys, plans)])
+        best = [int(np.argmax([r.score for r in s])) for s in scored]
+        return [p[b] for p, b in zip(plans, best)], float(np.mean([s[b].score for s, b in zip(scored, best)]))
+
+    def _taught(self, trainer, jobs: list[TeacherJob]) -> list[dict[str, np.ndarray]]:
+        """The teacher's plans of ``jobs``: from the cache when it has them, else searched (and cached).
+        Plans searched from the policy's own depend on the policy and are never cached."""
         def search() -> list[dict[str, np.ndarray]]:
             return trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
 
-        if self.config.cache is None:
+        if self.config.cache is None or any(job[4] is not None for job in jobs):
             return search()
-        what = json.dumps([trainer.scenario.config.model_dump(mode="json"), jobs,
+        what = json.dumps([trainer.scenario.config.model_dump(mode="json"), [job[:4] for job in jobs],
                            trainer.scenario.plugins.distributions()], sort_keys=True)
         path = Path(self.config.cache) / f"teacher-{hashlib.sha256(what.encode()).hexdigest()[:32]}.npz"
         if path.is_file():

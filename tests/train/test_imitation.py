@@ -42,7 +42,7 @@ def _untimed(m: dict) -> dict:
 def test_the_teachers_index_arrays_simulate_to_the_score_of_its_plan():
     scenario = ae.load_scenario("setting_a")
     keys = [("train", 0, n) for n in range(3)]
-    for key, choice in zip(keys, teach(scenario, [(k, "local_search", 40, 7) for k in keys])):
+    for key, choice in zip(keys, teach(scenario, [(k, "local_search", 40, 7, None) for k in keys])):
         context = scenario.context(*key)
         plan = scenario.plugins.baselines.get("local_search")(scenario, context, seed=7, budget=40)
         want = scenario.simulate(context, plan).expected
@@ -118,3 +118,49 @@ def test_a_dotted_override_sets_one_entry_of_a_block_and_keeps_the_rest():
     assert (config.imitation.iterations, config.imitation.budget) == (2, 500)  # the block's defaults for the rest
     with pytest.raises(ConfigError, match="'lr' is not a block"):
         resolve_trainer("ppo", {"lr": 1e-3}, {"lr.x": 1}, plugins)
+
+
+def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and_never_below_it(
+        tmp_path, one_torch_thread, monkeypatch):
+    asked = []
+
+    def recording(scenario, jobs):
+        plans = teach(scenario, jobs)
+        asked.append(list(zip(jobs, plans)))
+        return plans
+
+    monkeypatch.setattr(imitation_module, "teach", recording)
+    trainer = _trainer({"iterations": 2, "teacher": "local_search", "budget": 20, "steps": 1, "minibatch": 4,
+                        "polish_from": 1, "polish_samples": 3, "cache": str(tmp_path / "teacher")})
+    first = trainer.iteration()
+    assert "imitation/start_score_mean" not in first and all(job[4] is None for job, _ in asked[0])
+    import aehrl_surveillance.baselines as baselines
+
+    monkeypatch.setattr(baselines, "starts", lambda *a, **k: (_ for _ in ()).throw(AssertionError("structured")))
+    second = trainer.iteration()  # searched from the policy's plans alone: the structured starts are never asked
+    scenario = trainer.scenario
+    starts = []
+    for (key, _, _, _, start), plan in asked[1]:
+        compiled = scenario.compile(scenario.context(*key))
+        starts.append(scenario.expected(compiled, start)[0])
+        assert scenario.expected(compiled, plan)[0] >= starts[-1] - 1e-9  # annealing keeps the best seen
+    assert second["imitation/start_score_mean"] == pytest.approx(np.mean(starts), abs=1e-9)
+    # the policy's plans are not the scenario's and seed's alone: the polished iteration is not cached
+    assert len(list((tmp_path / "teacher").glob("teacher-*.npz"))) == 1
+
+
+def test_local_search_without_its_structured_starts_anneals_from_the_given_plan_alone(monkeypatch):
+    import aehrl_surveillance.baselines as baselines
+
+    scenario = ae.load_scenario("setting_a")
+    context = scenario.context("evaluation", 0, 0)
+    compiled = scenario.compile(context)
+    start = scenario.check(baselines.greedy(scenario, context), context).choice
+    monkeypatch.setattr(baselines, "starts", lambda *a, **k: (_ for _ in ()).throw(AssertionError("structured")))
+    plan = baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start], structured=False)
+    got = scenario.check(plan, context).choice
+    assert scenario.expected(compiled, got)[0] >= scenario.expected(compiled, start)[0]
+    with pytest.raises(AssertionError, match="structured"):
+        baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start])
+    with pytest.raises(ValueError, match="needs start_plans"):
+        baselines.local_search(scenario, context, seed=1, budget=60, structured=False)

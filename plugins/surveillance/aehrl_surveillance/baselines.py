@@ -437,12 +437,13 @@ def anneal(evaluate: Budget, team: Team, start: Choice, score: float, rng: np.ra
 
 
 def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET,
-                 start_plans: Sequence[Choice] = ()) -> Plan:
+                 start_plans: Sequence[Choice] = (), structured: bool = True) -> Plan:
     """Simulated annealing from the best start; ``budget`` simulations in all (default 8000).
 
     At most an eighth of the budget (at least one call) scores the starts: ``start_plans`` (index
-    arrays, e.g. a learned policy's plans) first, then the structured ones (:func:`starts`); the rest
-    anneals from the best of them. The result is never worse than the first start scored.
+    arrays, e.g. a learned policy's plans) first, then the structured ones (:func:`starts`) unless
+    ``structured`` is false; the rest anneals from the best of them. The result is never worse than
+    the first start scored.
     """
     budget = DEFAULT_BUDGET if budget is None else int(budget)
     if budget < 1:
@@ -454,7 +455,9 @@ def local_search(scenario, context: Context, *, seed: int = 0, budget: int | Non
     seen: set[bytes] = set()
     best, best_choice = -math.inf, None
     given = ({f: np.asarray(c[f], dtype=np.int64) for f in FIELDS} for c in start_plans)
-    for choice in itertools.chain(given, starts(team)):
+    if not structured and not start_plans:
+        raise ValueError("local_search without its structured starts needs start_plans")
+    for choice in itertools.chain(given, starts(team) if structured else ()):
         key = b"".join(choice[f].tobytes() for f in FIELDS)
         if key in seen:
             continue
