@@ -24,6 +24,10 @@ class ImitationConfig(StrictModel):
     #: from this warm-start iteration on, the teacher searches from the policy's own best plan (of its greedy
     #: plan and ``polish_samples - 1`` sampled ones) instead of its structured starts: expert iteration, so the
     #: plans learned stay close to what the policy already expresses (None: never)
+    #: after the search, every entity-valued decision of a field with a token (``auto``, ``onboard``) is set to
+    #: the token where the simulator scores that no lower, one pass in task order (at most one simulation
+    #: each): decisions that change nothing are taken out of the plans learned, and harmful ones too
+    prune: bool = False
     polish_from: int | None = Field(None, ge=0)
     polish_samples: int = Field(8, ge=1, le=1024)
 

@@ -18,6 +18,7 @@ seed, whatever its model, reads them instead of searching again.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import time
@@ -39,14 +40,34 @@ from aehrl_core.train.rollout import ContextKey, Job
 TeacherJob = tuple[ContextKey, str, "int | None", int, "dict[str, np.ndarray] | None"]
 
 
-def teach(scenario, jobs: Sequence[TeacherJob]) -> list[dict[str, np.ndarray]]:
-    """The teacher's plan of each job as the simulator's index arrays."""
+def teach(scenario, jobs: Sequence[TeacherJob], prune: bool = False) -> list[dict[str, np.ndarray]]:
+    """The teacher's plan of each job as the simulator's index arrays (``prune``: see :func:`prune`)."""
     out = []
     for key, name, budget, seed, start in jobs:
         context = scenario.context(*key)
         given = {} if start is None else {"start_plans": [start], "structured": False}
         plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget, **given)
-        out.append(scenario.check(plan, context).choice)
+        choice = scenario.check(plan, context).choice
+        out.append(pruned(scenario, scenario.compile(context), choice) if prune else choice)
+    return out
+
+
+def pruned(scenario, compiled, choice: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """``choice`` with each entity-valued decision of a token field (in field, then task order) set to the token
+    (index 0) where the plan so changed scores at least as much: one simulation per such decision."""
+    out = {f: np.array(a, dtype=np.int64) for f, a in choice.items()}
+    score = scenario.expected(compiled, out)[0]
+    for field in scenario.decision_fields:
+        if field.token is None:
+            continue
+        values = out[field.name]
+        for t in np.flatnonzero(values != 0):
+            old, values[t] = values[t], 0
+            s = scenario.expected(compiled, out)[0]
+            if s >= score:
+                score = s
+            else:
+                values[t] = old
     return out
 
 
@@ -55,8 +76,8 @@ def _save(path: str, arrays: dict[str, np.ndarray]) -> None:
         np.savez(fh, **arrays)
 
 
-def _teach_in_worker(jobs):
-    return teach(rollout.worker_scenario(), jobs)
+def _teach_in_worker(jobs, prune: bool = False):
+    return teach(rollout.worker_scenario(), jobs, prune)
 
 
 class Imitation:
@@ -134,12 +155,15 @@ class Imitation:
         """The teacher's plans of ``jobs``: from the cache when it has them, else searched (and cached).
         Plans searched from the policy's own depend on the policy and are never cached."""
         def search() -> list[dict[str, np.ndarray]]:
-            return trainer.scorer.map(_teach_in_worker, jobs, local=lambda chunk: teach(trainer.scenario, chunk))
+            prune = self.config.prune
+            return trainer.scorer.map(functools.partial(_teach_in_worker, prune=prune), jobs,
+                                      local=lambda chunk: teach(trainer.scenario, chunk, prune))
 
         if self.config.cache is None or any(job[4] is not None for job in jobs):
             return search()
         what = json.dumps([trainer.scenario.config.model_dump(mode="json"), [job[:4] for job in jobs],
-                           trainer.scenario.plugins.distributions()], sort_keys=True)
+                           trainer.scenario.plugins.distributions()] + (["pruned"] if self.config.prune else []),
+                          sort_keys=True)
         path = Path(self.config.cache) / f"teacher-{hashlib.sha256(what.encode()).hexdigest()[:32]}.npz"
         if path.is_file():
             with np.load(path, allow_pickle=False) as saved:

@@ -124,8 +124,8 @@ def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and
         tmp_path, one_torch_thread, monkeypatch):
     asked = []
 
-    def recording(scenario, jobs):
-        plans = teach(scenario, jobs)
+    def recording(scenario, jobs, prune=False):
+        plans = teach(scenario, jobs, prune)
         asked.append(list(zip(jobs, plans)))
         return plans
 
@@ -164,3 +164,43 @@ def test_local_search_without_its_structured_starts_anneals_from_the_given_plan_
         baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start])
     with pytest.raises(ValueError, match="needs start_plans"):
         baselines.local_search(scenario, context, seed=1, budget=60, structured=False)
+
+
+def test_pruning_sets_to_the_token_each_decision_that_earns_nothing_and_leaves_the_rest():
+    from types import SimpleNamespace
+
+    from aehrl_core.domain.fields import DecisionField
+    from aehrl_core.train.imitation import pruned
+
+    # an additive toy score: task t with nav value v earns worth[t][v]; the token (0) earns 0
+    worth = {0: {2: -1.0}, 1: {1: 3.0}, 2: {1: 0.0}, 3: {}}
+    calls = []
+
+    def expected(compiled, choice):
+        calls.append(1)
+        return sum(worth[t].get(int(v), 0.0) for t, v in enumerate(choice["nav"])), 0.0
+
+    fields = (DecisionField("robot", "robots"), DecisionField("nav", "humans", "auto"))
+    toy = SimpleNamespace(decision_fields=fields, expected=expected)
+    choice = {"robot": np.array([1, 0, 1, 0]), "nav": np.array([2, 1, 1, 0])}
+    out = pruned(toy, None, choice)
+    assert out["nav"].tolist() == [0, 1, 0, 0]  # the harmful one and the tie go; the earning one stays
+    assert out["robot"].tolist() == [1, 0, 1, 0]  # a field without a token is not touched
+    assert choice["nav"].tolist() == [2, 1, 1, 0]  # the input is not changed
+    assert len(calls) == 1 + 3  # the plan, then one simulation per entity-valued token decision
+
+
+def test_a_pruned_teacher_scores_no_lower_and_is_cached_apart(tmp_path, one_torch_thread):
+    scenario = ae.load_scenario("setting_a")
+    keys = [("train", 0, n) for n in range(3)]
+    jobs = [(k, "local_search", 40, 7, None) for k in keys]
+    for key, plain, cut in zip(keys, teach(scenario, jobs), teach(scenario, jobs, prune=True)):
+        compiled = scenario.compile(scenario.context(*key))
+        assert scenario.expected(compiled, cut)[0] >= scenario.expected(compiled, plain)[0]
+        assert all(np.all((cut[f] == 0) | (cut[f] == plain[f])) for f in ("nav", "capture", "detect"))
+        assert cut["robot"].tolist() == plain["robot"].tolist()
+    imitation = {"iterations": 1, "teacher": "local_search", "budget": 20, "steps": 1, "minibatch": 4,
+                 "cache": str(tmp_path)}
+    _trainer(imitation).iteration()
+    _trainer({**imitation, "prune": True}).iteration()
+    assert len(list(tmp_path.glob("teacher-*.npz"))) == 2
