@@ -11,7 +11,11 @@ export MPLBACKEND := Agg
 $(STAMP): pyproject.toml plugins/surveillance/pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 'setuptools>=77'  # the wheel test builds without isolation
-	$(PY) -m pip install --quiet --no-compile -e '.[dev,ray]' -e plugins/surveillance  # .pyc on first import: 2 min less
+	$(PY) -m pip install --quiet --no-compile -e '.[dev,ray]' -e plugins/surveillance
+	@# byte-compiled on both cores (pip's own pass uses one: 2 min, this 50 s). Not skipped: these machines set
+	@# PYTHONDONTWRITEBYTECODE, so every process would compile what it imports. The few files no Python 3
+	@# compiles (pip skips them too) make compileall's status non-zero: ignored.
+	-@$(PY) -m compileall -qq -j 0 $(VENV)/lib > /dev/null
 	@touch $(STAMP)
 
 install: $(STAMP)
