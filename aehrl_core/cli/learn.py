@@ -14,7 +14,8 @@ from aehrl_core.tracking import check_reachable, resolve_uri
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a hierarchy with PPO (MLflow-tracked, resumable)",
                        epilog="examples:\n  aehrl train aehrl4 --scenario setting_a --iterations 200\n"
-                              "  aehrl train --resume runs/AeHRL4-setting_a-s0")
+                              "  aehrl train --resume runs/AeHRL4-setting_a-s0\n"
+                              "  aehrl train aehrl4 --scenario setting_b --init runs/AeHRL4-setting_a-s0")
     p.add_argument("hierarchy", metavar="HIERARCHY", nargs="?", help="hierarchy file or name (aehrl4, hrl3, atrl, ...)")
     p.add_argument("--scenario", default="setting_a", help="scenario file or name (default: setting_a)")
     p.add_argument("--iterations", type=int, help="PPO iterations (overrides the hierarchy's trainer block)")
@@ -26,6 +27,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                    help="override a trainer setting, e.g. --set lr=1e-3 --set baseline=value (repeatable)")
     p.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint")
+    p.add_argument("--init", metavar="RUN", help="a new run that starts from the best weights of RUN (a fine-tune, "
+                                                 "e.g. on another setting); the hierarchy must build RUN's network")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=cmd_train)
 
@@ -57,6 +60,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 
     if args.resume and args.hierarchy:
         raise AehrlError("--resume continues a run with its own hierarchy: drop HIERARCHY")
+    if args.resume and args.init:
+        raise AehrlError("--resume continues a run, --init starts one: not both")
     if args.iterations is not None and args.iterations < 1:
         raise AehrlError("--iterations must be at least 1")
     if args.seed < 0:
@@ -68,7 +73,8 @@ def cmd_train(args: argparse.Namespace) -> int:
         check_reachable(resolve_uri(args.tracking_uri))
     result = ae.train_model(args.hierarchy, args.scenario, iterations=args.iterations, seed=args.seed, out=args.out,
                       tracking_uri=args.tracking_uri, tracking=not args.no_tracking, device=args.device,
-                      overrides=parse_overrides(args.set), resume=args.resume, progress=not args.quiet)
+                      overrides=parse_overrides(args.set), resume=args.resume, init=args.init,
+                      progress=not args.quiet)
     best = result.best.get("val/score_mean")
     print(f"trained {result.iterations} iterations -> {result.out}"
           + (f"  (best validation score {best:.1f} at iteration {result.best['iteration']})" if best is not None else "")

@@ -94,15 +94,21 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
           iterations: int | None = None, seed: int = 0, out: str | Path | None = None,
           tracking_uri: str | None = None, tracking: bool = True, device: str = "cpu",
           overrides: Mapping[str, Any] | None = None, resume: str | Path | None = None,
-          progress: bool = True) -> TrainResult:
-    """Train a hierarchy on a scenario; see ``aehrl train --help``. Returns where the model is."""
+          init: str | Path | None = None, progress: bool = True) -> TrainResult:
+    """Train a hierarchy on a scenario; see ``aehrl train --help``. Returns where the model is.
+
+    ``init``: a new run whose policy starts from the best weights of the run in that folder (a fine-tune);
+    the optimiser, the streams and the schedules start afresh."""
     plugins = default_plugins()
     overrides = dict(overrides or {})
     if iterations is not None:
         overrides["iterations"] = iterations
+    if resume is not None and init is not None:
+        raise AehrlError("resume continues a run, init starts one: not both")
     if resume is not None:
         out = Path(resume)
         hierarchy_cfg, scenario, seed, trainer_cls, config = _resumed(out, overrides, plugins)
+        init = ck.load_meta(out).get("init")  # recorded, not loaded again: the checkpoint has the weights
     else:
         hierarchy_cfg, scenario, trainer_cls, config = _fresh(hierarchy, scenario, overrides, plugins)
         out = Path(out) if out is not None else _default_out(hierarchy_cfg, scenario, seed)
@@ -111,6 +117,11 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
     _check_runnable(hierarchy_cfg, scenario, device)
     torch.set_num_threads(config.threads)
     policy = build_policy(hierarchy_cfg, scenario, plugins, seed=seed).to(device)
+    if init is not None and resume is None:
+        ck.load_meta(Path(init))  # a run's folder, or a one-line error
+        weights = ck.load_tensors(Path(init) / ck.WEIGHTS, map_location=device)
+        ck.check_fits(weights, policy.state_dict(), Path(init) / ck.WEIGHTS, hierarchy_cfg.name)
+        policy.load_state_dict(weights)
     with Scorer(scenario, config.workers) as scorer:
         trainer = trainer_cls(policy, scenario, config, seed=seed, scorer=scorer, device=device)
         state: dict[str, Any] = {"history": [], "best": None, "run_id": None}
@@ -118,7 +129,7 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
             saved = ck.load_tensors(out / ck.STATE, map_location=device)
             trainer.load_state_dict(saved["trainer"])
             state = json.loads(saved["run"])
-        meta = _meta(hierarchy_cfg, scenario, config, seed)
+        meta = _meta(hierarchy_cfg, scenario, config, seed, **({"init": str(init)} if init is not None else {}))
         tracker = _start_tracking(tracking_uri, state, meta, out) if tracking else None
         return _loop(trainer, config, out, meta, state, tracker, progress)
 
