@@ -7,10 +7,8 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.errors import ArgumentError, CheckpointError
-from helpers import EXAMPLES, assert_one_line_error, run_cli
+from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli
 
-TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 8, "epochs": 1, "validation_contexts": 4,
-        "validate_every": 1, "workers": 0, "threads": 1}
 CONTEXT = EXAMPLES / "03-setting-a-random-plan.context.json"
 
 

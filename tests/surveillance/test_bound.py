@@ -10,6 +10,7 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.domain.context import Context
 from aehrl_surveillance.human import WORKLOAD_MAX, PaperHumanModel, workload
+from helpers import TINY
 
 # H1 (h_c 0.5, h_s 0.7: high operator tier), H2 (h_c 0.7, h_s 0.2: low tier), one UGV, two POIs.
 # The UGV's columns in play are auto, high (H1) and low (H2): speeds 6, 9, 4 m/s; qualities
@@ -119,10 +120,8 @@ def test_bound_with_a_deadline_is_above_every_baseline_plan(setting_a):
 @pytest.mark.slow(seconds=9)
 def test_bound_is_above_every_plan_of_a_trained_policy(setting_a, tmp_path):
     """One PPO iteration of AeHRL4 (a policy that decodes real plans, not a good one) on 100 contexts."""
-    tiny = {"batch_contexts": 2, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 2,
-            "validate_every": 1, "workers": 0, "threads": 1}
     trained = ae.train_model("aehrl4", "setting_a", iterations=1, out=tmp_path / "ck", tracking=False,
-                             progress=False, overrides=tiny)
+                             progress=False, overrides=TINY)
     policy = ae.load_policy(trained.out)
     contexts = list(setting_a.contexts("evaluation", 0, 100))
     for n, (context, plan) in enumerate(zip(contexts, policy.assign_many(contexts, samples=4, seed=0))):
