@@ -407,10 +407,12 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
     if len(search) > 1:
         ax.plot([p[1] for p in search], [p[2] for p in search], color="#555555", lw=1, zorder=1,
                 label="local search, budget in simulations")
+    labels = []
     for label, ms, aps, se in points:
         colour = FAMILY_COLOURS[family(label)] if family(label) != "other" else "#555555"
         ax.errorbar([max(ms, 1e-3)], [aps], yerr=[se], fmt="o", color=colour, ms=5, capsize=3, zorder=2)
-        ax.annotate(label, (max(ms, 1e-3), aps), textcoords="offset points", xytext=(5, 4), fontsize=7)
+        labels.append(ax.annotate(label, (max(ms, 1e-3), aps), textcoords="offset points", xytext=(5, 4),
+                                  fontsize=7))
     bounds = [c["summary"].get("bound_mean") for c in report["contenders"] if c["summary"].get("bound_mean")]
     if bounds:
         ax.axhline(float(bounds[0]), color="black", ls="--", lw=1.0, label=f"upper bound (mean) {bounds[0]:.1f}")
@@ -422,7 +424,22 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=8, frameon=False, loc="lower right")
     fig.tight_layout()
+    _unstack(fig, labels)
     return Picture(_save(fig, path), {"points": points, "search_curve": [(p[1], p[2]) for p in search]})
+
+
+def _unstack(fig, labels: list) -> None:
+    """Move each point label that would cover an earlier one down by its own height until it is free:
+    two contenders of about the same time and score (a hybrid and the search it equals) would overlap."""
+    renderer = fig.canvas.get_renderer()
+    placed = []
+    for label in labels:
+        for _ in range(len(labels)):
+            box = label.get_window_extent(renderer)
+            if not any(box.overlaps(other) for other in placed):
+                break
+            label.xyann = (label.xyann[0], label.xyann[1] - box.height * 72 / fig.dpi - 1)
+        placed.append(label.get_window_extent(renderer))
 
 
 # --------------------------------------------------------------------------- learning curves across seeds

@@ -50,3 +50,25 @@ def test_the_command_draws_a_report_and_refuses_what_is_not_one(tmp_path):
     assert_one_line_error(run_cli("plot", "pareto", bad, "--out", tmp_path / "q.png"), str(bad), "not a report")
     assert_one_line_error(run_cli("plot", "pareto", tmp_path / "missing.json", "--out", tmp_path / "q.png"),
                           "missing.json", "cannot read")
+
+
+def test_labels_of_two_contenders_at_the_same_place_do_not_overlap(tmp_path, monkeypatch):
+    from evaluate.test_plots import spy_on_figure
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from aehrl_core.evaluate.plots import pareto
+
+    drawn = spy_on_figure(monkeypatch)
+    twins = {"scenario": "setting_c", "contenders": [  # setting (c): the hybrid scores what local_search@1000 does
+        _row("local_search@1000", 2445.0, [3170.0, 3180.0, 3190.0]),
+        _row("AeHRL4+aug8+samples4+polish1000", 2600.0, [3165.0, 3175.0, 3185.0]),
+        _row("local_search@8000", 20344.0, [3330.0, 3340.0, 3350.0]),
+        _row("greedy", 172.0, [2870.0, 2880.0, 2890.0])]}
+    pareto(twins, tmp_path / "p.png")
+    ax = drawn["figure"].axes[0]
+    renderer = FigureCanvasAgg(drawn["figure"]).get_renderer()
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in ax.texts]
+    assert len(boxes) == 4
+    for n, (a, box_a) in enumerate(boxes):
+        for b, box_b in boxes[n + 1:]:
+            assert not box_a.overlaps(box_b), (a, b)
