@@ -21,13 +21,13 @@ class ImitationConfig(StrictModel):
     #: a folder keeping the teacher's plans: runs of the same seed and scenario (every model of a demo or a
     #: sweep) ask the teacher once; the plans, and so the results, are the same with or without it
     cache: str | None = None
-    #: from this warm-start iteration on, the teacher searches from the policy's own best plan (of its greedy
-    #: plan and ``polish_samples - 1`` sampled ones) instead of its structured starts: expert iteration, so the
-    #: plans learned stay close to what the policy already expresses (None: never)
     #: after the search, every entity-valued decision of a field with a token (``auto``, ``onboard``) is set to
     #: the token where the simulator scores that no lower, one pass in task order (at most one simulation
     #: each): decisions that change nothing are taken out of the plans learned, and harmful ones too
     prune: bool = False
+    #: from this warm-start iteration on, the teacher searches from the policy's own best plan (of its greedy
+    #: plan and ``polish_samples - 1`` sampled ones) instead of its structured starts: expert iteration, so the
+    #: plans learned stay close to what the policy already expresses (None: never)
     polish_from: int | None = Field(None, ge=0)
     polish_samples: int = Field(8, ge=1, le=1024)
 

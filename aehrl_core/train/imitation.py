@@ -14,6 +14,11 @@ trainer's streams, and the buffer is part of the trainer's state: a resumed run 
 The teacher's plans depend on the scenario, the seed and the iteration, never on the policy: with
 ``cache: DIR`` they are kept there (``.npz``, loaded without pickle) and every later run of the same
 seed, whatever its model, reads them instead of searching again.
+
+Two variants of the teacher, off by default (docs/training.md measured both: no gain): ``prune``
+takes out of its plans the decisions that earn nothing (:func:`pruned`), and ``polish_from: K`` has it
+search from the policy's own best plan from iteration K on (expert iteration; never cached, since
+those plans depend on the policy).
 """
 
 from __future__ import annotations
@@ -37,11 +42,11 @@ from aehrl_core.train.rollout import ContextKey, Job
 
 #: ``(context key, baseline, budget, seed, start)``: one plan asked of the teacher; ``start`` (index
 #: arrays or None) is the only plan its search may start from
-TeacherJob = tuple[ContextKey, str, "int | None", int, "dict[str, np.ndarray] | None"]
+TeacherJob = tuple[ContextKey, str, int | None, int, dict[str, np.ndarray] | None]
 
 
 def teach(scenario, jobs: Sequence[TeacherJob], prune: bool = False) -> list[dict[str, np.ndarray]]:
-    """The teacher's plan of each job as the simulator's index arrays (``prune``: see :func:`prune`)."""
+    """The teacher's plan of each job as the simulator's index arrays (``prune``: see :func:`pruned`)."""
     out = []
     for key, name, budget, seed, start in jobs:
         context = scenario.context(*key)
