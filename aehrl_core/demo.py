@@ -2,8 +2,9 @@
 
 1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline, each on the same budget
    (see docs/demo.md for the numbers and the machine they were measured on);
-2. evaluate them beside RA, greedy and local_search@8000 on 100 unseen evaluation contexts;
-3. print the comparison table (Welch t-tests, stars) and write the pictures.
+2. evaluate them beside RA, greedy and local_search@8000 on 100 unseen evaluation contexts, and
+   AeHRL4 with search in the loop (``+aug8+samples4+polish1000``: an eighth of the search's budget);
+3. print the comparison table (Welch t-tests, stars) and write the pictures, the pareto one too.
 
 Everything lands in ``demo/``, under names that carry the setting, and in the MLflow store
 ``sqlite:///mlflow.db`` (see ``aehrl ui``).
@@ -35,6 +36,9 @@ from aehrl_core.train.run import parse_overrides
 MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
 BASELINES = ("random", "greedy", "local_search")
 SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
+#: the first model's test-time contender: 8 copies x 4 plans, then local search for an eighth of its budget
+#: (issue 13's bar: local search's score in an eighth of its time)
+HYBRID = "+aug8+samples4+polish{calls}"
 EPISODES = 100
 SCENARIO = "setting_a"  #: the paper's setting (a); ``--scenario setting_a_30min`` gives it a deadline
 
@@ -63,15 +67,19 @@ def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], 
     if not path.is_file():
         return None
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(c, None) for c in checkpoints] + [(b.partition("@")[0], int(b.partition("@")[2] or 0) or None)
-                                                 for b in baselines]
+    wanted = [(c, None, 0) for c in checkpoints] + [(checkpoints[0], None, hybrid_calls(args))] + \
+        [(b.partition("@")[0], int(b.partition("@")[2] or 0) or None, 0) for b in baselines]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
-            [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
+            [(c["source"], c["budget"], c.get("polish", 0)) for c in report.get("contenders", [])] != wanted:
         return None
     written = path.stat().st_mtime_ns
     if any((Path(c) / ck.WEIGHTS).stat().st_mtime_ns > written for c in checkpoints):
         return None
     return {**report, "path": str(path)}
+
+
+def hybrid_calls(args: argparse.Namespace) -> int:
+    return max(1, args.search_budget // 8)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -132,13 +140,16 @@ def _run(args: argparse.Namespace) -> int:
               "evaluate again)")
     else:
         print(f"2/3 evaluating on {args.episodes} unseen contexts of {setting}")
-        report = evaluate([*checkpoints, *baselines], args.scenario, episodes=args.episodes, seed=args.seed, out=path,
-                          progress=not args.quiet)
+        hybrid = checkpoints[0] + HYBRID.format(calls=hybrid_calls(args))
+        report = evaluate([*checkpoints, hybrid, *baselines], args.scenario, episodes=args.episodes, seed=args.seed,
+                          out=path, progress=not args.quiet)
     print("3/3 comparison")
-    done = compare([report["path"]], out / f"comparison-{setting}")[setting]
+    folder = out / f"comparison-{setting}"
+    done = compare([report["path"]], folder)[setting]
     print()
     print(done["markdown"])
-    pictures = _pictures(out, checkpoints[0], setting, args.seed)
+    pareto = plots.pareto(report, folder / "pareto.png", title=f"{setting}: score against planning time").path
+    pictures = [*_pictures(out, checkpoints[0], setting, args.seed), pareto]
     print(f"files: {', '.join(done['files'])}")
     print(f"pictures: {', '.join(str(p) for p in pictures)}")
     print(f"training curves: {out}/runs/{setting}/*/curve.png; MLflow UI: `aehrl ui` (runs tagged "

@@ -23,7 +23,8 @@ ITERATIONS, EPISODES, BUDGET = 2, 2, 300
 SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search-budget", str(BUDGET), "--quiet",
          *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
 MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL"}
-CONTENDERS = [*MODELS.values(), "RA", "greedy", f"local_search@{BUDGET}"]
+HYBRID = f"AeHRL4+aug8+samples4+polish{BUDGET // 8}"  # search from AeHRL4's plans, an eighth of the search's budget
+CONTENDERS = [*MODELS.values(), HYBRID, "RA", "greedy", f"local_search@{BUDGET}"]
 
 
 def _part_rows(folder) -> set[tuple]:
@@ -62,7 +63,7 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     # the warm-start iteration's teacher searched once for the four models
     assert len(list((out / "teacher").glob("teacher-*.npz"))) == 1
     finished = _part_rows(out / "evaluation-setting_a.json.parts")
-    assert len(finished) == 6 * EPISODES + 1
+    assert len(finished) == 7 * EPISODES + 1
     assert not (out / "evaluation-setting_a.json").exists() and sweep_runs(uri, None, "evaluation") == []
     monkeypatch.setattr(runner, "_run_baseline", plan_baseline)
 
@@ -74,8 +75,13 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
     assert finished < _report_rows(report)  # finished contexts kept as they were: not planned (nor timed) again
     for label in CONTENDERS:
         assert f"| {label} |" in printed
-    for picture in ("aehrl4-setting_a-timeline.png", "aehrl4-setting_a-map.png", "aehrl4-setting_a-attention.png"):
-        assert (out / "pictures" / picture).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for picture in ("pictures/aehrl4-setting_a-timeline.png", "pictures/aehrl4-setting_a-map.png",
+                    "pictures/aehrl4-setting_a-attention.png", "comparison-setting_a/pareto.png"):
+        assert (out / picture).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "demo/comparison-setting_a/pareto.png" in printed
+    hybrid, plain = (next(c for c in report["contenders"] if c["label"] == label) for label in (HYBRID, "AeHRL4"))
+    assert (hybrid["source"], hybrid["augment"], hybrid["samples"], hybrid["polish"]) == (plain["source"], 8, 4, 37)
+    assert all(h >= p - 1e-9 for h, p in zip(hybrid["per_context"]["expected"], plain["per_context"]["expected"]))
 
     # the store: one finished training run per model, every iteration's metrics; one evaluation run per contender
     client = MlflowClient(uri)
@@ -94,8 +100,8 @@ def test_demo_interrupted_in_evaluation_resumes_and_a_finished_demo_redoes_nothi
         run = evaluations[contender["label"]]
         assert run.info.status == "FINISHED" and run.data.tags["aehrl.episodes"] == str(EPISODES)
         assert run.data.metrics["eval/aps"] == pytest.approx(contender["summary"]["aps"], abs=1e-9)
-        if contender["kind"] == "learned":
-            assert run.data.tags["aehrl.train_run_id"] == trains[contender["label"]].info.run_id
+        if contender["kind"] == "learned":  # the hybrid's too: AeHRL4's training run
+            assert run.data.tags["aehrl.train_run_id"] == trains[contender["label"].partition("+")[0]].info.run_id
 
     before = (out / "evaluation-setting_a.json").read_bytes()
     assert demo.main(SMALL) == 0  # finished: nothing trained, evaluated or logged again
@@ -137,6 +143,7 @@ def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_
     report = json.loads((out / "evaluation-setting_a_30min.json").read_text())
     assert report["setting"] == "setting_a_30min" and report["scenario"]["deadline_s"] == 1800
     assert [c["label"] for c in report["contenders"]] == ["AeHRL4", *CONTENDERS[4:]]
+    assert (out / "comparison-setting_a_30min" / "pareto.png").is_file()
     state = json.loads((out / "runs" / "setting_a_30min" / "aehrl4" / "metrics.jsonl").read_text().splitlines()[-1])
     assert state["iteration"] == ITERATIONS - 1
     assert (out / "comparison-setting_a_30min" / "comparison.md").read_text().count("setting_a_30min") >= 1
