@@ -67,7 +67,7 @@ def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], 
     if not path.is_file():
         return None
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(c, None, 0) for c in checkpoints] + [(checkpoints[0], None, hybrid_calls(args))] + \
+    wanted = [(c, None, 0) for c in checkpoints] + [(checkpoints[0], None, _hybrid_calls(args))] + \
         [(b.partition("@")[0], int(b.partition("@")[2] or 0) or None, 0) for b in baselines]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
             [(c["source"], c["budget"], c.get("polish", 0)) for c in report.get("contenders", [])] != wanted:
@@ -78,7 +78,8 @@ def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], 
     return {**report, "path": str(path)}
 
 
-def hybrid_calls(args: argparse.Namespace) -> int:
+def _hybrid_calls(args: argparse.Namespace) -> int:
+    """The hybrid's local-search simulations: an eighth of ``--search-budget``."""
     return max(1, args.search_budget // 8)
 
 
@@ -140,7 +141,7 @@ def _run(args: argparse.Namespace) -> int:
               "evaluate again)")
     else:
         print(f"2/3 evaluating on {args.episodes} unseen contexts of {setting}")
-        hybrid = checkpoints[0] + HYBRID.format(calls=hybrid_calls(args))
+        hybrid = checkpoints[0] + HYBRID.format(calls=_hybrid_calls(args))
         report = evaluate([*checkpoints, hybrid, *baselines], args.scenario, episodes=args.episodes, seed=args.seed,
                           out=path, progress=not args.quiet)
     print("3/3 comparison")
