@@ -239,10 +239,8 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
         scenario = rebuild_scenario(meta["scenario"], plugins)
     else:
         scenario = load_scenario(scenario, plugins=plugins)
-    weights = ck.load_tensors(directory / ck.WEIGHTS)
     policy = HierarchicalPolicy(hierarchy, scenario, plugins)
-    ck.check_fits(weights, policy.state_dict(), directory / ck.WEIGHTS, meta["model"])
-    policy.load_state_dict(weights)
+    ck.load_weights(policy, directory, meta["model"])
     return TrainedPolicy(policy, scenario, meta, directory)
 
 

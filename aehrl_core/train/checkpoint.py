@@ -78,6 +78,16 @@ def check_fits(weights: Any, expected: dict[str, torch.Tensor], path: Path, mode
                                   f"{tuple(tensor.shape)} (trained with another hierarchy or scenario?)")
 
 
+def load_weights(module: torch.nn.Module, directory: Path, model: str, *,
+                 map_location: str | torch.device = "cpu") -> None:
+    """Load the best weights of the run in ``directory`` (its ``model.pt``) into ``module`` (the network of
+    ``model``), refusing weights that do not fit it (:func:`check_fits`)."""
+    path = Path(directory) / WEIGHTS
+    weights = load_tensors(path, map_location=map_location)
+    check_fits(weights, module.state_dict(), path, model)
+    module.load_state_dict(weights)
+
+
 def load_meta(directory: Path) -> dict[str, Any]:
     path = Path(directory) / META
     if not path.is_file():

@@ -107,8 +107,7 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
         raise AehrlError("resume continues a run, init starts one: not both")
     if resume is not None:
         out = Path(resume)
-        hierarchy_cfg, scenario, seed, trainer_cls, config = _resumed(out, overrides, plugins)
-        init = ck.load_meta(out).get("init")  # recorded, not loaded again: the checkpoint has the weights
+        hierarchy_cfg, scenario, seed, trainer_cls, config, init = _resumed(out, overrides, plugins)
     else:
         hierarchy_cfg, scenario, trainer_cls, config = _fresh(hierarchy, scenario, overrides, plugins)
         out = Path(out) if out is not None else _default_out(hierarchy_cfg, scenario, seed)
@@ -119,9 +118,7 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
     policy = build_policy(hierarchy_cfg, scenario, plugins, seed=seed).to(device)
     if init is not None and resume is None:
         ck.load_meta(Path(init))  # a run's folder, or a one-line error
-        weights = ck.load_tensors(Path(init) / ck.WEIGHTS, map_location=device)
-        ck.check_fits(weights, policy.state_dict(), Path(init) / ck.WEIGHTS, hierarchy_cfg.name)
-        policy.load_state_dict(weights)
+        ck.load_weights(policy, Path(init), hierarchy_cfg.name, map_location=device)
     with Scorer(scenario, config.workers) as scorer:
         trainer = trainer_cls(policy, scenario, config, seed=seed, scorer=scorer, device=device)
         state: dict[str, Any] = {"history": [], "best": None, "run_id": None}
@@ -134,8 +131,10 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
         return _loop(trainer, config, out, meta, state, tracker, progress)
 
 
-def _resumed(out: Path, overrides: dict[str, Any], plugins) -> tuple[HierarchyConfig, Scenario, int, Any, Any]:
-    """The hierarchy, scenario, seed, trainer class and config of the run saved in ``out``."""
+def _resumed(out: Path, overrides: dict[str, Any], plugins
+             ) -> tuple[HierarchyConfig, Scenario, int, Any, Any, str | None]:
+    """The hierarchy, scenario, seed, trainer class and config of the run saved in ``out``, and the run its
+    weights started from (``init``; recorded, not loaded again: the checkpoint has the weights)."""
     meta = ck.load_meta(out)
     hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
     scenario = rebuild_scenario(meta["scenario"], plugins)
@@ -143,7 +142,7 @@ def _resumed(out: Path, overrides: dict[str, Any], plugins) -> tuple[HierarchyCo
     trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
     if not (out / ck.STATE).is_file():
         raise AehrlError(f"{out}: no {ck.STATE} to resume from (the run was stopped before its first checkpoint)")
-    return hierarchy_cfg, scenario, int(meta["seed"]), trainer_cls, config
+    return hierarchy_cfg, scenario, int(meta["seed"]), trainer_cls, config, meta.get("init")
 
 
 def _fresh(hierarchy: str | Path | HierarchyConfig | None, scenario: ScenarioLike, overrides: dict[str, Any],
