@@ -5,10 +5,6 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.aehrl-installed
 export MPLBACKEND := Agg
-# pip installs without byte-compiling (its pass compiles every file of the venv on one core: 2 min); the first
-# process that imports a module writes its .pyc instead. These machines set PYTHONDONTWRITEBYTECODE, which would
-# make every process compile what it imports at every start: emptied here (Python reads an empty value as unset).
-export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: demo test install bench clean
 
@@ -16,6 +12,10 @@ $(STAMP): pyproject.toml plugins/surveillance/pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip 'setuptools>=77'  # the wheel test builds without isolation
 	$(PY) -m pip install --quiet --no-compile -e '.[dev,ray]' -e plugins/surveillance
+	@# byte-compiled on both cores (pip's own pass uses one: 2 min, this 50 s). Not skipped: these machines set
+	@# PYTHONDONTWRITEBYTECODE, so every process would compile what it imports. The few files no Python 3
+	@# compiles (pip skips them too) make compileall's status non-zero: ignored.
+	-@$(PY) -m compileall -qq -j 0 $(VENV)/lib > /dev/null
 	@touch $(STAMP)
 
 install: $(STAMP)
