@@ -33,6 +33,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="the paper's comparison table, CSV and bar chart from evaluation reports")
     p.add_argument("reports", nargs="+", metavar="EVALUATION", help="report files written by aehrl evaluate")
     p.add_argument("--out", required=True, metavar="DIR", help="folder for the table, CSV and chart")
+    p.add_argument("--seed", type=int, default=0, help="seed of the seed-level bootstrap intervals (default: 0)")
     p.set_defaults(handler=cmd_compare)
     add_ui(sub)
 
@@ -72,7 +73,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_compare(args: argparse.Namespace) -> int:
     from aehrl_core.evaluate.compare import compare  # defers scipy (evaluate.stats): aehrl --help stays fast
 
-    done = compare(args.reports, writable(args.out, directory=True))
+    if args.seed < 0:
+        raise AehrlError("--seed must be non-negative")
+    done = compare(args.reports, writable(args.out, directory=True), seed=args.seed)
     for setting, data in done.items():
         print(data["markdown"])
         print(f"wrote {', '.join(data['files'])}")

@@ -235,10 +235,10 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
 
     ``seed`` seeds the seed-level bootstrap; ``resamples`` and ``level`` size it and its interval.
     """
+    by_setting = load_reports(paths)  # every report read before anything is written
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     done = {}
-    by_setting = load_reports(paths)
     for setting, data in by_setting.items():
         rows = comparison_rows(data["contenders"], seed=seed, resamples=resamples, level=level)
         stem = out / (f"comparison-{setting}" if len(by_setting) > 1 else "comparison")

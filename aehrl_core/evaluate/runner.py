@@ -79,7 +79,10 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
     from aehrl_core.train import checkpoint as ck  # defers torch
 
     out: list[Contender] = []
-    for spec in specs:
+    given: dict[str, int] = {}
+    for n, spec in enumerate(specs, 1):
+        if (first := given.setdefault(os.path.normpath(spec), n)) != n:
+            raise AehrlError(f"'{spec}' is listed twice (contenders {first} and {n}): each contender is evaluated once")
         named = parse_contender(spec) if "+" in Path(spec).name else None
         path = Path(named.run if named else spec)
         if (path / ck.META).is_file():

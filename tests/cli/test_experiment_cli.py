@@ -25,6 +25,8 @@ def test_evaluate_unknown_baseline_in_a_subprocess(tmp_path):
     (["no-such-checkpoint", *QUICK], ["'no-such-checkpoint'", "neither a checkpoint directory nor a baseline"]),
     (["local_search@x", *QUICK], ["'local_search@x'", "whole number"]),
     (["local_search@0", *QUICK], ["'local_search@0'", "at least 1"]),  # was a ValueError traceback
+    (["random", "greedy", "random", *QUICK], ["'random' is listed twice (contenders 1 and 3)"]),  # was relabelled
+    (["greedy", "./greedy", *QUICK], ["'./greedy' is listed twice (contenders 1 and 2)"]),
     (["random", "--episodes", "0", "--no-tracking"], ["--episodes"]),
     (["random", "--episodes", "x", "--no-tracking"], ["--episodes", "invalid int value: 'x'"]),
     (["random", "--seed", "-1", "--no-tracking"], ["--seed"]),
@@ -44,7 +46,7 @@ def test_evaluate_bad_input(tmp_path, monkeypatch, args, fragments):
 def test_compare_missing_report_in_a_subprocess(tmp_path):
     proc = run_process("compare", tmp_path / "missing.json", "--out", tmp_path / "out")
     assert_one_line_error(proc, "aehrl compare:", "missing.json")
-    assert not list((tmp_path / "out").glob("*"))
+    assert not (tmp_path / "out").exists()  # nothing created before the reports are read
 
 
 @pytest.mark.parametrize("name, text, fragments", [
@@ -57,12 +59,13 @@ def test_compare_bad_report(tmp_path, monkeypatch, name, text, fragments):
     (tmp_path / name).write_text(text)
     proc = run_cli("compare", name, "--out", "out")
     assert_one_line_error(proc, "aehrl compare:", *fragments)
-    assert not list(tmp_path.glob("out/*"))  # no table, CSV or chart
+    assert not (tmp_path / "out").exists()  # no folder, table, CSV or chart
 
 
 @pytest.mark.parametrize("args, fragments", [
     (["report.json"], ["the following arguments are required: --out"]),
     (["report.json", "--out", "a-file"], ["--out a-file", "not a folder"]),
+    (["report.json", "--out", "out", "--seed", "-1"], ["--seed must be non-negative"]),
 ])
 def test_compare_bad_arguments(tmp_path, monkeypatch, args, fragments):
     monkeypatch.chdir(tmp_path)

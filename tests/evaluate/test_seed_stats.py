@@ -22,6 +22,7 @@ from scipy import stats as scipy_stats
 from aehrl_core.evaluate.compare import ONE_SEED, compare, comparison_rows, load_reports, markdown_table
 from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import bootstrap_difference, holm, seed_means, seed_welch, stars
+from helpers import run_cli
 
 A = [[10.0, 12.0, 14.0], [11.0, 13.0, 15.0], [9.0, 12.0, 12.0]]
 B = [[8.0, 9.0, 10.0], [10.0, 10.0, 13.0], [7.0, 8.0, 9.0]]
@@ -204,6 +205,11 @@ def test_the_bootstrap_seed_is_threaded(tmp_path):
           for s in (3, 4)}
     again = compare(reports, tmp_path / "out", seed=3)["setting_a"]["rows"][0]["tests"]["HRL4"]["ci"]
     assert ci[3] == again and ci[3] != ci[4]
+    proc = run_cli("compare", *map(str, reports), "--out", str(tmp_path / "cli"), "--seed", "4")  # and the CLI's
+    assert proc.returncode == 0, proc.stderr
+    with open(tmp_path / "cli" / "comparison.csv", newline="") as fh:
+        row = next(r for r in csv.DictReader(fh) if r["model"] == "AeHRL4")
+    assert (float(row["ci_low_vs_HRL4"]), float(row["ci_high_vs_HRL4"])) == pytest.approx(tuple(ci[4]), rel=1e-12)
     key = zlib.crc32(b"AeHRL4 vs HRL4")  # each comparison's own stream: the interval of one pair alone
     assert ci[3] == bootstrap_difference(_per_seed("AeHRL4"), _per_seed("HRL4"),
                                          rng=np.random.default_rng([3, key]))
