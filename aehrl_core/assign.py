@@ -140,8 +140,9 @@ def _count(name: str, value: Any, least: int) -> int:
 class TrainedPolicy:
     """A checkpoint's policy with its scenario. Decoding is greedy unless asked for more (see the module)."""
 
-    def __init__(self, policy: HierarchicalPolicy, scenario: Scenario, meta: dict[str, Any], path: Path) -> None:
-        self.policy, self.scenario, self.meta, self.path = policy.eval(), scenario, meta, path
+    def __init__(self, policy: HierarchicalPolicy, scenario: Scenario, meta: dict[str, Any], source: str) -> None:
+        #: where it was loaded from: the checkpoint folder, or the MLflow URI (its download is gone once loaded)
+        self.policy, self.scenario, self.meta, self.source = policy.eval(), scenario, meta, source
 
     @property
     def name(self) -> str:
@@ -229,7 +230,9 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
         from aehrl_core.train import pyfunc  # mlflow: imported only for a model in MLflow
 
         with tempfile.TemporaryDirectory() as tmp:
-            return load_policy(pyfunc.download(str(path), Path(tmp), tracking_uri), scenario=scenario)
+            loaded = load_policy(pyfunc.download(str(path), Path(tmp), tracking_uri), scenario=scenario)
+        loaded.source = str(path)
+        return loaded
     path = Path(path)
     directory = path.parent if path.suffix == ".pt" else path
     meta = ck.load_meta(directory)
@@ -241,7 +244,7 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
         scenario = load_scenario(scenario, plugins=plugins)
     policy = HierarchicalPolicy(hierarchy, scenario, plugins)
     ck.load_weights(policy, directory, meta["model"])
-    return TrainedPolicy(policy, scenario, meta, directory)
+    return TrainedPolicy(policy, scenario, meta, str(directory))
 
 
 class ContenderName(NamedTuple):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from pathlib import Path
 
 import pytest
 
@@ -56,6 +57,8 @@ def test_load_policy_takes_a_runs_uri(logged, monkeypatch):
     remote = ae.load_policy(f"runs:/{result.run_id}/model", tracking_uri=uri)
     assert remote.name == local.name == "HRL2" and remote.meta == local.meta
     assert remote.assign(CONTEXTS[0]) == local.assign(CONTEXTS[0])
+    assert (remote.source, local.source) == (f"runs:/{result.run_id}/model", str(result.out))  # not a deleted download
+    assert ae.load_policy(Path(result.out) / "model.pt").source == str(result.out)
     monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
     assert ae.load_policy(f"runs:/{result.run_id}/model").assign(CONTEXTS[0]) == local.assign(CONTEXTS[0])
 
