@@ -7,13 +7,14 @@ paper's objective is unchanged); with one it splits a robot's POIs when one robo
 from __future__ import annotations
 
 import hashlib
+import math
 
 import numpy as np
 import pytest
 
 import aehrl_core as ae
 from aehrl_core.domain.context import Context
-from aehrl_surveillance.baselines import FIELDS, Team, greedy, greedy_choices, local_search
+from aehrl_surveillance.baselines import FIELDS, Team, _detections, greedy, greedy_choices, local_search
 
 
 @pytest.mark.parametrize("letter", ["a", "b", "c"])
@@ -119,3 +120,16 @@ def test_local_search_starts_from_the_deadline_aware_greedy(setting_a):
     timed = setting_a.replace(deadline_s=DEADLINE)
     # one simulation scores the first start (the greedy's first variant) and nothing is left to anneal
     assert timed.simulate(context, local_search(timed, context, budget=1)).expected == pytest.approx(9.0)
+
+
+@pytest.mark.parametrize("deadline, detect", [(None, [0, 0]), (100.0, [0, 0]), (60.0, [0, -1]), (40.0, [-1, -1])])
+def test_the_greedy_gives_a_human_no_job_she_would_end_past_the_deadline(setting_a, deadline, detect):
+    # TWO_POIS on the UGV (upper_medium: t_bar 25 s on easy), paced at 0.5: H1's n-th job ends at
+    # about 25 n / 0.5 = 50 n s. Her P (0.836: 0.5 + sin 0.78 sin 0.5 F_s(25), workload and fatigue 1 at
+    # the pace) beats onboard's 0.7, so without a deadline she takes both. By 100 s she ends both in
+    # time; by 60 s only the first (T1, the first of two equal tasks); by 40 s neither.
+    scenario = setting_a if deadline is None else setting_a.replace(deadline_s=deadline)
+    team = Team(scenario.compile(Context.model_validate(TWO_POIS)), scenario)
+    assert team.p_human(0, 25.0, 0.0, 0.0, 0.5) == pytest.approx(0.5 + math.sin(0.78) * math.sin(0.5)
+                                                                  / (1 + math.exp(0.04 * (25 - 180))))
+    assert _detections(team, team.quality(0, -1), 0.5, -1).tolist() == detect
