@@ -62,6 +62,9 @@ class HierarchyConfig(StrictModel):
     paper: bool = Field(False, description="the paper's network exactly: no pre-LN tokens, no A_pre in the Keys, "
                                            "no plan-state, no scaled sum in entity rows, no time-aware loads, "
                                            "context order (SPEC 8)")
+    plan_state: bool = Field(True, description="false: options with predecessors get no plan-state (SPEC 6.6): none in "
+                                               "A_pre, and their loads and order use the context-only estimates a "
+                                               "blind option gets (an ablation)")
 
     @model_validator(mode="after")
     def _cross_checks(self, info: ValidationInfo) -> HierarchyConfig:

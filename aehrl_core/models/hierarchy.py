@@ -83,7 +83,8 @@ class HierarchicalPolicy(nn.Module):
             fields = [by_name[f] for f in opt.fields]
             preds = [by_name[f] for p in opt.predecessors for f in config.options[owner[p]].fields]
             options.append(Option(opt.name, fields, preds, RecurrentEmbedding(dims, d), enc_cls(d, enc_cfg),
-                                  pol_cls(d, fields, pol_cfg), d, plan_dims=plan_dims, paper=config.paper))
+                                  pol_cls(d, fields, pol_cfg), d, plan_dims=plan_dims if config.plan_state else None,
+                                  paper=config.paper))
             owner[opt.name] = n
         self.options = nn.ModuleList(options)
 

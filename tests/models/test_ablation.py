@@ -100,3 +100,37 @@ def test_with_w_ve_nonzero_upper_decisions_change_the_lower_options(pair, batch_
     for n in (1, 2, 3):
         assert (mine.logp[n] - theirs.logp[n]).abs().max() > 1e-4, n
         assert (mine.values[:, n] - theirs.values[:, n]).abs().max() > 1e-6, n
+
+
+# --------------------------------------------------------------------------- plan_state: false
+
+
+def plan_keys() -> set[str]:
+    """The plan-state Linears of AeHRL4's lower options: what ``plan_state: false`` removes."""
+    return {f"options.{n}.action.plan.{a}.weight" for n in PREDECESSOR_FIELD for a in ATTRS}
+
+
+def test_without_plan_state_only_the_plan_linears_go_and_zeroed_they_change_nothing(build, batch_a):
+    blind = build({**without_time_loads("aehrl4"), "plan_state": False}, seed=3)
+    full = build(without_time_loads("aehrl4"), seed=4)
+    result = full.load_state_dict(blind.state_dict(), strict=False)
+    assert (result.unexpected_keys, set(result.missing_keys)) == ([], plan_keys())
+    with torch.no_grad():
+        theirs = blind(batch_a, generator=torch.Generator().manual_seed(7))
+        mine = full(batch_a, theirs.actions)
+        for n in (1, 2, 3):  # the plan-state reaches every lower option, through A_pre only
+            assert (mine.logp[n] - blind(batch_a, theirs.actions).logp[n]).abs().max() > 1e-4, n
+        for n, m in full.named_modules():
+            if f"{n}.weight" in plan_keys():
+                m.weight.zero_()
+        mine, again = full(batch_a, theirs.actions), blind(batch_a, theirs.actions)
+    for a, b in zip(mine.logp, again.logp):
+        assert torch.allclose(a, b, atol=1e-6, rtol=0)
+
+
+def test_without_plan_state_every_decoder_gets_the_blind_estimates(build, batch_a):
+    with torch.no_grad():
+        out = build({**without_time_loads("aehrl4"), "plan_state": False}, seed=3)(batch_a, greedy=True)
+        full = build(without_time_loads("aehrl4"), seed=3)(batch_a, greedy=True)
+    assert all(p is out.plans[0] for p in out.plans)  # the context-only plan-state of the first option
+    assert full.plans[1] is not full.plans[0]  # with it, the lower options' plan-states follow the decisions
