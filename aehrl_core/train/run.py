@@ -63,7 +63,9 @@ def parse_overrides(items: list[str] | None) -> dict[str, Any]:
 def resolve_trainer(kind: str, params: Mapping[str, Any], overrides: Mapping[str, Any], plugins) -> tuple[Any, Any]:
     """The trainer class and its config: a hierarchy's ``trainer:`` parameters with command-line overrides.
 
-    A dotted key sets one entry of a block and keeps the rest: ``imitation.cache=DIR``.
+    A dotted key sets one entry of a block and keeps the rest: ``imitation.cache=DIR``; so does a block given
+    as a mapping (``imitation: {cache: DIR}`` in a sweep file): its entries replace the hierarchy's, the others
+    stay.
     """
     cls = plugins.trainers.get(kind)
     merged = copy.deepcopy(dict(params))
@@ -75,8 +77,15 @@ def resolve_trainer(kind: str, params: Mapping[str, Any], overrides: Mapping[str
             if not isinstance(node, dict):
                 raise ConfigError(f"'{block}' is not a block of settings, so '{key}' cannot set inside it",
                                   source="--set")
-        node[last] = value
+        node[last] = _merged(node.get(last), value)
     return cls, validate(cls.Config, Document(merged, "command line (--set/--iterations)", None))
+
+
+def _merged(old: Any, new: Any) -> Any:
+    """``new`` over ``old``: mappings entry by entry (recursively), anything else replaced."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        return {**old, **{k: _merged(old.get(k), v) for k, v in new.items()}}
+    return copy.deepcopy(new)
 
 
 def _default_out(hierarchy: HierarchyConfig, scenario: Scenario, seed: int) -> Path:

@@ -49,3 +49,48 @@ def test_reproduce_sweep_validates_with_equal_budgets(setting, tmp_path):
     baselines = [c.baseline for c in cells if c.kind == "baseline"]
     assert "random" in baselines and "greedy" in baselines  # RA, and a reference for every setting
     assert {(c.episodes, c.eval_seed) for c in cells} == {(500, 0)}  # the same contexts for every contender
+
+
+#: what each ablation of experiments/ablation_a.yaml changes in the default AeHRL4 (besides its name)
+ABLATIONS = {
+    "aehrl4_no_attention_fix": {("options", 0, "encoder", "pre_norm"): False,
+                                **{("options", n, "encoder", k): False for n in (1, 2, 3)
+                                   for k in ("pre_norm", "action_keys")}},
+    "aehrl4_no_plan_state": {("plan_state",): False},
+    "aehrl4_no_time_loads": {("options", n, "policy", "time_loads"): False for n in range(4)},
+    "aehrl4_context_order": {("options", n, "policy", "order"): "context" for n in range(4)},
+    "aehrl4_constant_entropy": {("trainer", "entropy_final"): None},
+    "aehrl4_d10": {("embedding", "d"): 10},
+}
+
+
+def _flat(tree, path=()) -> dict[tuple, object]:
+    if isinstance(tree, dict):
+        return {k: v for key, sub in tree.items() for k, v in _flat(sub, (*path, key)).items()}
+    if isinstance(tree, list):
+        return {k: v for n, sub in enumerate(tree) for k, v in _flat(sub, (*path, n)).items()}
+    return {path: tree}
+
+
+def test_the_ablation_sweep_changes_one_ingredient_per_model_on_one_budget(tmp_path):
+    plugins = default_plugins()
+    config, base = load_sweep(EXPERIMENTS / "ablation_a.yaml", plugins=plugins)
+    cells = [c for c in plan_cells(config, base=base, out=tmp_path, plugins=plugins) if c.kind == "train"]
+    assert sorted({c.id.rsplit("-", 2)[0] for c in cells}) == sorted([*ABLATIONS, "aehrl4", "athrl4", "atrl"])
+    assert all(sorted(c.seed for c in cells if c.id.startswith(f"{m}-")) == [0, 1] for m in ABLATIONS)
+    configs = {}
+    for c in cells:
+        hierarchy = load_hierarchy(parse_text(c.hierarchy_text, c.hierarchy), plugins=plugins)
+        _, trainer = resolve_trainer(hierarchy.trainer.type, hierarchy.trainer.params, c.trainer, plugins)
+        dumped = {**hierarchy.model_dump(mode="json", exclude={"name", "description", "trainer"}),
+                  "trainer": trainer.model_dump(mode="json")}
+        configs[c.id.rsplit("-", 2)[0]] = _flat(dumped)
+        assert trainer.imitation.iterations == 20 and trainer.validation_contexts == 128  # the default's warm start
+    default = configs["aehrl4"]
+    for stem, changes in ABLATIONS.items():
+        differs = {k: v for k, v in configs[stem].items() if default.get(k, "missing") != v}
+        differs |= {k: "missing" for k in default if k not in configs[stem]}
+        assert differs == changes, stem
+    budget = {k: (v[("trainer", "iterations")], v[("trainer", "batch_contexts")], v[("trainer", "samples_per_context")],
+                  v[("trainer", "imitation", "budget")], v[("trainer", "imitation", "steps")]) for k, v in configs.items()}
+    assert len(set(budget.values())) == 1, budget  # every model, AtHRL4 and AtRL too, on the default's budget

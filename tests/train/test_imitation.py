@@ -118,6 +118,12 @@ def test_a_dotted_override_sets_one_entry_of_a_block_and_keeps_the_rest():
     assert (config.imitation.iterations, config.imitation.budget) == (2, 500)  # the block's defaults for the rest
     with pytest.raises(ConfigError, match="'lr' is not a block"):
         resolve_trainer("ppo", {"lr": 1e-3}, {"lr.x": 1}, plugins)
+    # a block given as a mapping (a sweep file's trainer:) merges too, where it once replaced the whole block
+    # and so switched the hierarchy's warm start off
+    _, config = resolve_trainer("ppo", params, {"imitation": {"cache": "here", "budget": 60}}, plugins)
+    assert (config.imitation.iterations, config.imitation.budget, config.imitation.cache) == (4, 60, "here")
+    _, config = resolve_trainer("ppo", params, {"imitation": {"iterations": 0}}, plugins)
+    assert (config.imitation.iterations, config.imitation.budget) == (0, 50)
 
 
 def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and_never_below_it(
