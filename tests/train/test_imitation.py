@@ -210,3 +210,42 @@ def test_a_pruned_teacher_scores_no_lower_and_is_cached_apart(tmp_path, one_torc
     _trainer(imitation).iteration()
     _trainer({**imitation, "prune": True}).iteration()
     assert len(list(tmp_path.glob("teacher-*.npz"))) == 2
+
+
+#: Three robots (two UGVs alike, one UAV), two humans, four easy POIs east of the base, each farther than
+#: the one before: the first option walks them in context order (estimated image-ready order).
+ALIKE = {"area": [2000, 2000], "base": [1000, 1000],
+         "humans": [{"id": "H1", "cognitive": 0.7, "skill": 0.7}, {"id": "H2", "cognitive": 0.2, "skill": 0.2}],
+         "robots": [{"id": "R1", "type": "ugv"}, {"id": "R2", "type": "ugv"}, {"id": "R3", "type": "uav"}],
+         "tasks": [{"id": f"T{n}", "x": 1000 + 100 * n, "y": 1000 + n, "difficulty": "easy"} for n in range(1, 5)]}
+
+
+def test_canonical_renames_alike_robots_in_the_order_the_decoder_first_names_them(one_torch_thread):
+    from aehrl_core.domain.context import Context
+    from aehrl_core.train.imitation import canonical
+
+    plugins = default_plugins()
+    scenario = ae.load_scenario("setting_a")
+    policy = build_policy(load_hierarchy(ROOT / "hierarchies" / "aehrl4.yaml", plugins=plugins), scenario, plugins,
+                          seed=0)
+    batch = ContextBatch.from_contexts(scenario, [Context.model_validate(ALIKE)])
+    plan = {"robot": np.array([1, 0, 2, 1]), "nav": np.array([0, 1, 2, 0]), "capture": np.array([0, 0, 1, 2]),
+            "detect": np.array([1, 1, 0, 2])}
+    (renamed,) = canonical(policy, batch, [plan])
+    # T1 names R2 first: it becomes R1 (index 0); T2 names R1: it becomes R2; the UAV has no twin and
+    # keeps its name; T4 is R2's again, so R1 now. The humans differ: their decisions are untouched.
+    assert renamed["robot"].tolist() == [0, 1, 2, 0]
+    assert all(renamed[f].tolist() == plan[f].tolist() for f in ("nav", "capture", "detect"))
+    assert plan["robot"].tolist() == [1, 0, 2, 1]  # the teacher's plan itself is not changed
+    # humans alike are renamed in every field, in the walk of the first option that names them (nav). With
+    # the robots above, its walk is the estimated image-ready order: T1 (R1: 100 m / 6 m/s + 10 s = 26.7 s),
+    # T3 (UAV: 300 / 15 + 10 = 30 s), T2 (R2: 200 / 6 + 10 = 43.3 s), T4 (R1 after T1: 86.7 s). T3 names H2
+    # first (nav index 2), so H2 takes H1's name and H1 H2's, in capture and detect too.
+    twins = [{"id": "H1", "cognitive": 0.7, "skill": 0.7}, {"id": "H2", "cognitive": 0.7, "skill": 0.7}]
+    alike = ContextBatch.from_contexts(scenario, [Context.model_validate({**ALIKE, "humans": twins})])
+    swapped = {"robot": plan["robot"], "nav": np.array([0, 2, 1, 0]), "capture": np.array([0, 0, 2, 1]),
+               "detect": np.array([2, 2, 0, 1])}
+    for given in (plan, swapped):  # a plan and its copy with the twins swapped: one canonical form
+        (renamed,) = canonical(policy, alike, [given])
+        assert {f: v.tolist() for f, v in renamed.items()} == {"robot": [0, 1, 2, 0], **{
+            f: swapped[f].tolist() for f in ("nav", "capture", "detect")}}
