@@ -30,10 +30,6 @@ class ImitationConfig(StrictModel):
     #: plans learned stay close to what the policy already expresses (None: never)
     polish_from: int | None = Field(None, ge=0)
     polish_samples: int = Field(8, ge=1, le=1024)
-    #: rename interchangeable entities (identical feature rows: one robot type's robots) in the teacher's plans
-    #: in the order the policy's decoder first names them, where the simulator scores the renamed plan no lower
-    #: (train/imitation.py, :func:`canonical`)
-    canonical: bool = False
 
 
 class PPOConfig(StrictModel):

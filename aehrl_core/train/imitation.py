@@ -76,51 +76,6 @@ def pruned(scenario, compiled, choice: dict[str, np.ndarray]) -> dict[str, np.nd
     return out
 
 
-def canonical(policy, batch: ContextBatch, choices: list[dict[str, np.ndarray]]) -> list[dict[str, np.ndarray]]:
-    """``choices`` with interchangeable entities renamed in the order the policy's decoder first names them.
-
-    Entities of one attribute whose feature rows are identical (the robots of one type) are interchangeable:
-    swapping two of them in a plan changes nothing but the tie-breaks at one instant (the caller keeps a renamed
-    plan only where the simulator scores it no lower). A teacher names them at random among equals, so a network
-    taught its plans spreads its probability over them, and greedy decoding then keeps naming one. Renamed, the
-    first of a kind named (walking the POIs in the order of the option that decides the field, the options in
-    order) is the lowest-indexed of its kind, the next new one the next, and so on: a rule a decoder can follow.
-    """
-    actions = {f: torch.as_tensor(np.stack([c[f] for c in choices])) for f in choices[0]}
-    with torch.no_grad():
-        seen = policy(batch, actions).plans  # the plan-state each option walked by
-    walks = {}
-    for option, plan in zip(policy.options, seen):
-        by_time = getattr(getattr(option.policy, "config", None), "order", "context") == "time" and plan is not None
-        for f in option.fields:
-            walks[f.name] = torch.argsort(plan.ready, dim=1, stable=True).numpy() if by_time else None
-    fields = [f for option in policy.options for f in option.fields]
-    out = [{f: np.array(a, dtype=np.int64) for f, a in c.items()} for c in choices]
-    for attribute in ("robots", "humans"):
-        over = [f for f in fields if f.candidates == attribute]
-        rows = batch.attribute(attribute)
-        for b, choice in enumerate(out):
-            kinds = torch.unique(rows[b], dim=0, return_inverse=True)[1].tolist()
-            if len(set(kinds)) == len(kinds):
-                continue  # no two alike
-            free = {k: [e for e, kk in enumerate(kinds) if kk == k] for k in set(kinds)}
-            rename: dict[int, int] = {}
-            for f in over:
-                walk = walks[f.name][b] if walks[f.name] is not None else range(len(choice[f.name]))
-                for t in walk:
-                    e = int(choice[f.name][t]) - f.offset
-                    if e >= 0 and e not in rename:
-                        rename[e] = free[kinds[e]].pop(0)
-            for e, k in enumerate(kinds):  # the entities never named keep the rest of their kind's names
-                if e not in rename:
-                    rename[e] = free[k].pop(0)
-            for f in over:
-                values = choice[f.name]
-                named = values >= f.offset
-                values[named] = np.array([rename[int(v) - f.offset] + f.offset for v in values[named]], dtype=np.int64)
-    return out
-
-
 def _save(path: str, arrays: dict[str, np.ndarray]) -> None:
     with open(path, "wb") as fh:  # a file object: given a name, numpy would add ".npz" to it
         np.savez(fh, **arrays)
@@ -149,14 +104,7 @@ class Imitation:
         starts, start_score = self._own_best(trainer, keys, fresh) if polish else ([None] * len(keys), None)
         jobs = [(k, cfg.teacher, cfg.budget, s, st) for k, s, st in zip(keys, seeds, starts)]
         taught = self._taught(trainer, jobs)
-        if cfg.canonical:  # each renamed plan scored beside its original: kept where it scores no lower
-            renamed = canonical(policy, fresh.to(trainer.device), taught)
-            pairs = trainer.scorer.score([Job(k, [c, r]) for k, c, r in zip(keys, taught, renamed)])
-            keep = [s[1].score >= s[0].score for s in pairs]
-            taught = [r if k else c for c, r, k in zip(taught, renamed, keep)]
-            teacher = [s[1] if k else s[0] for s, k in zip(pairs, keep)]
-        else:
-            teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
+        teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
         if self._features is None and self.indices:  # a resumed buffer: its contexts regenerated once
             self._features = ContextBatch.from_contexts(
                 trainer.scenario, [trainer.scenario.context("train", trainer.seed, i) for i in self.indices])
