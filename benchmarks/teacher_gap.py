@@ -1,0 +1,72 @@
+"""Where a trained model's greedy plans lose to a search teacher's: each field swapped between the two plans.
+
+On ``--contexts`` validation contexts ``("validation", --seed, 0..N-1)`` of the model's own setting, the
+model's greedy plan and the teacher's (``local_search`` at ``--budget`` simulations, search seed
+``--teacher-seed``, as the imitation warm start asks it) are scored by the simulator; then, for every field
+and every pair of fields, the model's plan with the teacher's values there, and the teacher's with the
+model's: the points each field's decisions are worth. Last, what the plans look like: robots used, the
+main robot's share of the POIs, onboard classifications, co-driven legs and co-controlled captures.
+
+    .venv/bin/python benchmarks/teacher_gap.py RUN [--contexts 32] [--budget 200] [--seed 0] [--teacher-seed 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+
+import numpy as np
+import torch
+
+import aehrl_core as ae
+from aehrl_core.models.batch import ContextBatch
+from aehrl_core.train.imitation import teach
+
+
+def structure(plan: dict[str, np.ndarray]) -> list[float]:
+    """Robots used, the main robot's share of the POIs, and the shares onboard, co-driven and co-captured."""
+    counts = np.bincount(plan["robot"])
+    return [float((counts > 0).sum()), float(counts.max() / counts.sum()), float(np.mean(plan["detect"] == 0)),
+            float(np.mean(plan["nav"] > 0)), float(np.mean(plan["capture"] > 0))]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", help="a trained model folder (or runs:/ URI)")
+    parser.add_argument("--contexts", type=int, default=32)
+    parser.add_argument("--budget", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0, help="validation stream seed")
+    parser.add_argument("--teacher-seed", type=int, default=5)
+    args = parser.parse_args(argv)
+    torch.set_num_threads(1)
+    trained = ae.load_policy(args.run)
+    scenario, policy = trained.scenario, trained.policy
+    keys = [("validation", args.seed, n) for n in range(args.contexts)]
+    teacher = teach(scenario, [(k, "local_search", args.budget, args.teacher_seed, None) for k in keys])
+    contexts = [scenario.context(*k) for k in keys]
+    compiled = [scenario.compile(c) for c in contexts]
+    with torch.no_grad():
+        student = policy.choices(policy(ContextBatch.from_contexts(scenario, contexts), greedy=True).actions)
+    fields = list(teacher[0])
+
+    def mean_score(plans) -> float:
+        return float(np.mean([scenario.expected(c, p)[0] for c, p in zip(compiled, plans)]))
+
+    base_s, base_t = mean_score(student), mean_score(teacher)
+    print(f"{trained.name} ({args.run}) on {args.contexts} validation contexts of {scenario.name}: greedy "
+          f"{base_s:.1f}, teacher local_search@{args.budget} {base_t:.1f}")
+    print(f"{'fields swapped':<18}{'model + teacher':>17}{'teacher + model':>17}")
+    for size in (1, 2):
+        for swap in itertools.combinations(fields, size):
+            mixed = [[{f: (b[f] if f in swap else a[f]) for f in fields} for a, b in zip(x, y)]
+                     for x, y in ((student, teacher), (teacher, student))]
+            print(f"{'+'.join(swap):<18}{mean_score(mixed[0]) - base_s:>+17.1f}{mean_score(mixed[1]) - base_t:>+17.1f}")
+    print(f"{'plans':<10}{'robots':>8}{'main':>7}{'onboard':>9}{'co-driven':>11}{'co-captured':>13}")
+    for name, plans in (("model", student), ("teacher", teacher)):
+        cells = np.mean([structure(p) for p in plans], axis=0)
+        print(f"{name:<10}{cells[0]:>8.2f}" + "".join(f"{v:>{w}.2f}" for v, w in zip(cells[1:], (7, 9, 11, 13))))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
