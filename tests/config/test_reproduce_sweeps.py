@@ -91,6 +91,6 @@ def test_the_ablation_sweep_changes_one_ingredient_per_model_on_one_budget(tmp_p
         differs = {k: v for k, v in configs[stem].items() if default.get(k, "missing") != v}
         differs |= {k: "missing" for k in default if k not in configs[stem]}
         assert differs == changes, stem
-    budget = {k: (v[("trainer", "iterations")], v[("trainer", "batch_contexts")], v[("trainer", "samples_per_context")],
-                  v[("trainer", "imitation", "budget")], v[("trainer", "imitation", "steps")]) for k, v in configs.items()}
+    keys = [("iterations",), ("batch_contexts",), ("samples_per_context",), ("imitation", "budget"), ("imitation", "steps")]
+    budget = {model: tuple(v[("trainer", *key)] for key in keys) for model, v in configs.items()}
     assert len(set(budget.values())) == 1, budget  # every model, AtHRL4 and AtRL too, on the default's budget
