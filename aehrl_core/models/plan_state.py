@@ -26,6 +26,9 @@ class PlanState:
     jobs: dict[str, tuple[torch.Tensor, torch.Tensor]]
     ready: torch.Tensor
     window_s: float = 300.0  #: the window in which the running loads count a human's busy share
+    #: a job ending after this scores nothing (None: no deadline); the running loads then time a human's next job
+    #: by its end against it
+    deadline_s: float | None = None
     private: dict[str, Any] = field(default_factory=dict)  #: the scenario's own, e.g. routes to reuse
 
     def rows(self, attribute: str) -> torch.Tensor:
@@ -34,7 +37,8 @@ class PlanState:
     def index(self, rows: torch.Tensor | slice) -> PlanState:
         """The plan-state of some of the batch's plans (a minibatch)."""
         return PlanState(self.tasks[rows], self.humans[rows], self.robots[rows],
-                         {f: (s[rows], t[rows]) for f, (s, t) in self.jobs.items()}, self.ready[rows], self.window_s)
+                         {f: (s[rows], t[rows]) for f, (s, t) in self.jobs.items()}, self.ready[rows], self.window_s,
+                         self.deadline_s)
         # ``private`` stays behind: it describes the whole batch
 
 

@@ -12,7 +12,8 @@ from this POI to the centroid of, and to the last of, the robot's earlier POIs. 
 (SPEC 6.4; off under a hierarchy's ``paper: true``) they are in seconds where the scenario's
 plan-state estimates jobs: for a human candidate the hours this option's earlier decisions gave it,
 the busy share of its window before this POI's job and the hour at which that job would start behind
-them; for a robot also the route length so far. They come from this option's own decisions and the
+them (with a deadline: the hours by which it would end after the deadline, so a late job shows as
+such); for a robot also the route length so far. They come from this option's own decisions and the
 plan-state's estimates: upper options still reach it only through ``A_pre`` and that plan-state.
 With ``order: time`` the GRU walks the POIs in the plan-state's estimated image-ready order.
 
@@ -64,11 +65,12 @@ def _exclusive_cumsum(t: torch.Tensor) -> torch.Tensor:
 
 def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool, *, time: bool = False,
                   job: tuple[torch.Tensor, torch.Tensor] | None = None, window_s: float = 300.0,
-                  offset: int = 0) -> torch.Tensor:
+                  deadline_s: float | None = None, offset: int = 0) -> torch.Tensor:
     """Load features before each POI from known decisions, in walk order.
 
     Shapes: onehot (B, j, n), xy (B, j, 2), job = (start, seconds) each (B, j) -> (B, j, n, 3 or 4).
-    ``offset`` candidates (the token) get no time features.
+    ``offset`` candidates (the token) get no time features. The last time feature is the hour the job would
+    begin behind the candidate's earlier ones; with ``deadline_s``, the hours by which it would end after it.
     """
     b, j, n = onehot.shape
     count = _exclusive_cumsum(onehot)
@@ -93,12 +95,17 @@ def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool, *, time
         start, seconds = job
         busy = _exclusive_cumsum(onehot * seconds.unsqueeze(-1))  # (B, j, n) seconds before each POI
         share = (window_overlap(start, seconds, window_s).tril(-1) @ onehot / window_s).clamp(max=1.0)
-        begins = torch.maximum(start.unsqueeze(-1), busy)
+        begins = _clock(torch.maximum(start.unsqueeze(-1), busy), seconds.unsqueeze(-1), deadline_s)
         mask = _entity_mask(n, offset, onehot)
         feats += [busy / HOUR * mask, share * mask, begins / HOUR * mask]
     else:
         feats += [torch.zeros_like(count)] * (N_TIME_LOAD - 1 if time else 2)
     return torch.stack(feats, dim=-1)
+
+
+def _clock(begins: torch.Tensor, seconds: torch.Tensor, deadline_s: float | None) -> torch.Tensor:
+    """When a candidate's next job would begin (seconds), or with a deadline how long after it that job would end."""
+    return begins if deadline_s is None else begins + seconds - deadline_s
 
 
 def _entity_mask(n: int, offset: int, like: torch.Tensor) -> torch.Tensor:
@@ -112,12 +119,12 @@ class _StepLoads:
 
     def __init__(self, b: int, n: int, j: int, spatial: bool, like: torch.Tensor, *, time: bool = False,
                  job: tuple[torch.Tensor, torch.Tensor] | None = None, window_s: float = 300.0,
-                 offset: int = 0) -> None:
+                 deadline_s: float | None = None, offset: int = 0) -> None:
         self.count = like.new_zeros(b, n)
         self.total = like.new_zeros(b, n, 2)
         self.last = like.new_zeros(b, n, 2)
         self.route = like.new_zeros(b, n)
-        self.spatial, self.scale, self.time, self.job = spatial, n / j, time, job
+        self.spatial, self.scale, self.time, self.job, self.deadline_s = spatial, n / j, time, job, deadline_s
         if time and job is not None and not spatial:
             self.busy = like.new_zeros(b, n)
             self.history = like.new_zeros(b, j, n)
@@ -139,9 +146,10 @@ class _StepLoads:
             extra = [self.route] if self.time else []
             return torch.stack([f0, f1, self._to_last, *extra], dim=-1)
         if self.time and self.job is not None:
-            start, _ = self.job
+            start, seconds = self.job
             share = ((self.overlap[:, t].unsqueeze(1) @ self.history).squeeze(1) / self.window_s).clamp(max=1.0)
-            begins = torch.maximum(start[:, t].unsqueeze(-1), self.busy)
+            begins = _clock(torch.maximum(start[:, t].unsqueeze(-1), self.busy), seconds[:, t].unsqueeze(-1),
+                            self.deadline_s)
             return torch.stack([f0, self.busy / HOUR * self.mask, share * self.mask, begins / HOUR * self.mask], -1)
         return torch.stack([f0] + [zero] * (N_TIME_LOAD - 1 if self.time else 2), dim=-1)
 
@@ -205,7 +213,7 @@ class GRUPolicy(nn.Module):
         h = torch.tanh(self.h0(c_w)).unsqueeze(0)
         jobs = {f.name: plan.jobs[f.name] for f in self.fields if plan is not None and f.name in plan.jobs} \
             if self.config.time_loads else {}
-        window = plan.window_s if plan is not None else 300.0
+        clock = (plan.window_s, plan.deadline_s) if plan is not None else (300.0, None)
         walk = None
         if self.config.order == "time" and plan is not None:  # walk in estimated image-ready order
             walk = torch.argsort(plan.ready, dim=1, stable=True)
@@ -214,20 +222,20 @@ class GRUPolicy(nn.Module):
             if actions is not None:
                 actions = {f: _take(a, walk) for f, a in actions.items()}
         if actions is not None:
-            out = self._score(c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, window)
+            out = self._score(c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, clock)
         else:
-            out = self._decode(c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, window)
+            out = self._decode(c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, clock)
         if walk is None:
             return out
         back = torch.argsort(walk, dim=1)
         return DecodeOut({f: _take(a, back) for f, a in out.actions.items()}, _take(out.logp, back),
                          _take(out.entropy, back))
 
-    def _loads_of(self, f: DecisionField, jobs, window: float):
-        return {"time": self.config.time_loads, "job": jobs.get(f.name), "window_s": window,
-                "offset": f.offset}
+    def _loads_of(self, f: DecisionField, jobs, clock: tuple[float, float | None]):
+        return {"time": self.config.time_loads, "job": jobs.get(f.name), "window_s": clock[0],
+                "deadline_s": clock[1], "offset": f.offset}
 
-    def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, window) -> DecodeOut:
+    def _score(self, c_ts, c_w, task_xy, cands, keys, embeds, h, actions, jobs, clock) -> DecodeOut:
         b, j, d = c_ts.shape
         chosen = {}
         for f in self.fields:
@@ -242,18 +250,18 @@ class GRUPolicy(nn.Module):
             loads = None
             if self.config.load_features:
                 onehot = nn.functional.one_hot(actions[f.name], n).to(c_ts.dtype)
-                loads = teacher_loads(onehot, task_xy, f.candidates == "robots", **self._loads_of(f, jobs, window))
+                loads = teacher_loads(onehot, task_xy, f.candidates == "robots", **self._loads_of(f, jobs, clock))
             logp_all = torch.log_softmax(self._logits(f, q, keys[f.name], loads), dim=-1)
             logps.append(logp_all.gather(-1, actions[f.name].unsqueeze(-1)).squeeze(-1))
             ents.append(-(logp_all.exp() * logp_all).sum(-1))
             q = q + chosen[f.name]
         return DecodeOut(dict(actions), torch.stack(logps, -1), torch.stack(ents, -1))
 
-    def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, window) -> DecodeOut:
+    def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, clock) -> DecodeOut:
         b, j, d = c_ts.shape
         rows = torch.arange(b, device=c_ts.device)
         loads = {f.name: _StepLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", c_ts,
-                                    **self._loads_of(f, jobs, window))
+                                    **self._loads_of(f, jobs, clock))
                  for f in self.fields} if self.config.load_features else None
         out = {f.name: [] for f in self.fields}
         logps, ents = [], []

@@ -99,3 +99,40 @@ def test_plan_aware_decoders_agree_in_either_walk_order_and_reuse_the_rollouts_p
     assert all(p is not None for p in sampled.plans)
     for a, b, c in zip(sampled.logp, scored.logp, reused.logp):
         assert torch.allclose(a, b, atol=1e-5) and torch.allclose(b, c, atol=1e-6)
+
+
+def test_with_a_deadline_a_humans_next_job_is_timed_by_its_end_against_it():
+    from aehrl_core.models.policy import HOUR, teacher_loads
+
+    # one human (after the token) takes both POIs: jobs at 0 s for 50 s and at 100 s for 60 s
+    onehot = torch.tensor([[[0.0, 1.0], [0.0, 1.0]]])
+    job = (torch.tensor([[0.0, 100.0]]), torch.tensor([[50.0, 60.0]]))
+    xy = torch.zeros(1, 2, 2)
+    plain = teacher_loads(onehot, xy, False, time=True, job=job, offset=1)
+    timed = teacher_loads(onehot, xy, False, time=True, job=job, deadline_s=120.0, offset=1)
+    # the first job begins at 0 s; the second at max(100, 50 s busy) = 100 s, so it ends at 160 s
+    assert plain[0, :, 1, 3].tolist() == pytest.approx([0.0, 100.0 / HOUR])
+    assert timed[0, :, 1, 3].tolist() == pytest.approx([(50.0 - 120.0) / HOUR, (160.0 - 120.0) / HOUR])
+    assert torch.equal(plain[..., :3], timed[..., :3]) and (timed[:, :, 0] == 0).all()  # the token: no time
+
+
+def test_with_a_deadline_decoding_and_teacher_forcing_agree(build, plugins):
+    import aehrl_core as ae
+    from aehrl_core.models.batch import ContextBatch
+
+    timed = ae.load_scenario("setting_a_30min")
+    batch = ContextBatch.from_contexts(timed, [timed.context("evaluation", 0, n) for n in range(3)])
+    policy = build("aehrl4", scenario=timed)
+    with torch.no_grad():
+        sampled = policy(batch, generator=torch.Generator().manual_seed(3))
+        scored = policy(batch, sampled.actions)
+        late = policy(batch, sampled.actions, plans=[None if p is None else _without_deadline(p) for p in sampled.plans])
+    assert all(p.deadline_s == 1800.0 for p in sampled.plans)
+    assert_same_distribution(sampled, scored)
+    assert any((a - b).abs().max() > 1e-4 for a, b in zip(scored.logp[1:], late.logp[1:]))  # the clock reaches them
+
+
+def _without_deadline(plan):
+    import dataclasses
+
+    return dataclasses.replace(plan, deadline_s=None)

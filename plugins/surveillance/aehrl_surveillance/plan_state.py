@@ -179,7 +179,7 @@ def plan_state(inputs: dict[str, torch.Tensor], decisions: dict[str, torch.Tenso
     named = {f: (jobs[f], decisions[f] - OFFSET[f]) for f in jobs if f in decisions}
     private = {"routes": (robot, position, leg)} if robot is not None else {}
     return PlanState(tasks=tasks, humans=_humans(named, k, j, xy), robots=robots, jobs=jobs, ready=ready,
-                     window_s=WINDOW_S, private=private)
+                     window_s=WINDOW_S, deadline_s=deadline_s, private=private)
 
 
 def _humans(named: dict[str, tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor]], k: int, j: int,
