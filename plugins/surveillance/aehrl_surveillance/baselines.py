@@ -285,7 +285,8 @@ def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = No
     Each variant assigns detections hardest task first to the option (onboard or a human) with the
     highest expected points given the loads so far (fatigue from the load at the pacing target),
     gives robots spatial sectors, and co-drives legs slow to pace the classifiers. ``seed``
-    rotates the sectors; ``budget`` is unused (it simulates ``4 * len(PACES)`` plans).
+    rotates the sectors; ``budget`` is unused (it simulates ``4 * len(PACES)`` plans; with a deadline each
+    variant's :func:`meet_deadline` simulates up to one more per POI).
     """
     del budget
     compiled = scenario.compile(context)
