@@ -116,7 +116,7 @@ def test_with_a_deadline_a_humans_next_job_is_timed_by_its_end_against_it():
     assert torch.equal(plain[..., :3], timed[..., :3]) and (timed[:, :, 0] == 0).all()  # the token: no time
 
 
-def test_with_a_deadline_decoding_and_teacher_forcing_agree(build, plugins):
+def test_with_a_deadline_decoding_and_teacher_forcing_agree(build):
     import aehrl_core as ae
     from aehrl_core.models.batch import ContextBatch
 
