@@ -95,9 +95,9 @@ def teacher_loads(onehot: torch.Tensor, xy: torch.Tensor, spatial: bool, *, time
         start, seconds = job
         busy = _exclusive_cumsum(onehot * seconds.unsqueeze(-1))  # (B, j, n) seconds before each POI
         share = (window_overlap(start, seconds, window_s).tril(-1) @ onehot / window_s).clamp(max=1.0)
-        begins = _clock(torch.maximum(start.unsqueeze(-1), busy), seconds.unsqueeze(-1), deadline_s)
+        when = _clock(torch.maximum(start.unsqueeze(-1), busy), seconds.unsqueeze(-1), deadline_s)
         mask = _entity_mask(n, offset, onehot)
-        feats += [busy / HOUR * mask, share * mask, begins / HOUR * mask]
+        feats += [busy / HOUR * mask, share * mask, when / HOUR * mask]
     else:
         feats += [torch.zeros_like(count)] * (N_TIME_LOAD - 1 if time else 2)
     return torch.stack(feats, dim=-1)
@@ -148,9 +148,9 @@ class _StepLoads:
         if self.time and self.job is not None:
             start, seconds = self.job
             share = ((self.overlap[:, t].unsqueeze(1) @ self.history).squeeze(1) / self.window_s).clamp(max=1.0)
-            begins = _clock(torch.maximum(start[:, t].unsqueeze(-1), self.busy), seconds[:, t].unsqueeze(-1),
-                            self.deadline_s)
-            return torch.stack([f0, self.busy / HOUR * self.mask, share * self.mask, begins / HOUR * self.mask], -1)
+            when = _clock(torch.maximum(start[:, t].unsqueeze(-1), self.busy), seconds[:, t].unsqueeze(-1),
+                          self.deadline_s)
+            return torch.stack([f0, self.busy / HOUR * self.mask, share * self.mask, when / HOUR * self.mask], -1)
         return torch.stack([f0] + [zero] * (N_TIME_LOAD - 1 if self.time else 2), dim=-1)
 
     def add(self, t: int, onehot: torch.Tensor, xy_t: torch.Tensor) -> None:
