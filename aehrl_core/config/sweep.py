@@ -12,6 +12,7 @@ evaluate) and one per baseline x scenario (evaluate), each with a fixed folder u
 
 from __future__ import annotations
 
+import string
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -79,6 +80,11 @@ class SweepConfig(StrictModel):
     retries: int = Field(1, ge=0, le=10, description="times a failed cell is tried again before it is reported")
     out: str | None = Field(None, description="output folder (default: sweeps/<name>), relative to the working "
                                               "directory")
+    init: str | None = Field(None, min_length=1,
+                             description="start every model from a trained run of the same model and seed (a "
+                                         "fine-tune, as aehrl train --init): its folder, {model} and {seed} filled "
+                                         "in per cell, relative to the working directory, e.g. "
+                                         "sweeps/reproduce_a/cells/{model}-setting_a-s{seed}/model")
 
     @property
     def trainer_type(self) -> str:
@@ -105,6 +111,8 @@ class SweepConfig(StrictModel):
                 raise LocatedValueError(("grid", "hierarchies", n),
                                         f"no hierarchy file or model named '{entry.hierarchy}'{hint}")
         _unique(self.grid.seeds, ("grid", "seeds"), "seed")
+        if self.init is not None:
+            _check_init(self, context.get("check_init", False))
         _unique(self.grid.scenarios, ("grid", "scenarios"), "scenario")
         _unique(self.evaluation.baselines, ("evaluation", "baselines"), "baseline")
         for key, value in CELL_TRAINER.items():
@@ -135,6 +143,41 @@ class SweepConfig(StrictModel):
                                                                       f"grid.scenarios[{names[config.name]}]")
                 names[config.name] = n
         return self
+
+
+#: the placeholders of ``init``
+INIT_FIELDS = ("model", "seed")
+
+
+def init_folder(template: str, model: str, seed: int) -> Path:
+    """The run a cell of ``model`` and ``seed`` starts from: the sweep's ``init`` filled in, made absolute."""
+    return Path(template.format(model=model, seed=seed)).resolve()
+
+
+def _check_init(config: SweepConfig, exists: bool) -> None:
+    """``init``'s placeholders; with ``exists`` also that every cell's run is there (a sweep about to start)."""
+    from aehrl_core.train.checkpoint import META, WEIGHTS  # defers torch: validating a sweep file needs none
+
+    try:
+        names = {name for _, name, _, _ in string.Formatter().parse(config.init) if name is not None}
+    except ValueError as exc:
+        raise LocatedValueError(("init",), f"not a folder template: {exc} (a literal brace is written twice)") \
+            from None
+    if unknown := sorted(names - set(INIT_FIELDS)):
+        raise LocatedValueError(("init",), f"unknown placeholder {{{unknown[0]}}} (known: {{model}}, {{seed}}; "
+                                           "a literal brace is written twice)")
+    if "seed" not in names or "model" not in names:
+        missing = "{model}" if "model" not in names else "{seed}"
+        raise LocatedValueError(("init",), f"needs {missing}: every model and seed starts from its own run")
+    if not exists:
+        return
+    for entry in config.grid.hierarchies:
+        for seed in config.grid.seeds:
+            folder = init_folder(config.init, hierarchy_id(entry.hierarchy), seed)
+            if not ((folder / META).is_file() and (folder / WEIGHTS).is_file()):
+                raise LocatedValueError(("init",), f"no trained run of {hierarchy_id(entry.hierarchy)}, seed {seed} "
+                                                   f"at {folder} (its {META} and {WEIGHTS}): run the sweep that "
+                                                   "trains it first")
 
 
 def _unique(values: list, loc: tuple[str, ...], what: str) -> None:
@@ -169,11 +212,16 @@ def scenario_file(name: str, base: Path) -> Path:
     return (Path(base) / name) if _is_file_name(name) else scenario_path(name)
 
 
-def load_sweep(source: str | Path | Document, *, plugins=None) -> tuple[SweepConfig, Path]:
-    """A validated sweep and the folder its relative paths start from."""
+def load_sweep(source: str | Path | Document, *, plugins=None, check_init: bool = False) -> tuple[SweepConfig, Path]:
+    """A validated sweep and the folder its relative paths start from.
+
+    ``check_init``: also that every run ``init`` names is there (the sweep is about to start; a sweep file
+    whose models come from another sweep's still validates before that sweep has run).
+    """
     doc = source if isinstance(source, Document) else read_document(source)
     base = Path(doc.source).resolve().parent
-    config = validate(SweepConfig, doc, context={"plugins": plugins or default_plugins(), "base": base})
+    config = validate(SweepConfig, doc, context={"plugins": plugins or default_plugins(), "base": base,
+                                                 "check_init": check_init})
     return config, base
 
 
@@ -195,14 +243,31 @@ class Cell:
     trainer: dict[str, Any] = field(default_factory=dict)
     baseline: str | None = None
     pictures: bool = True  #: the evaluation runs' pictures logged to MLflow
+    #: the run this cell's model starts from (the sweep's ``init``): its folder, and its files' contents, which
+    #: travel with the cell (read when the cell is planned, so no shared disk is needed)
+    init: str | None = None
+    init_files: dict[str, bytes] | None = None
 
     @property
     def kind(self) -> str:
         return "train" if self.hierarchy is not None else "baseline"
 
 
-def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None) -> list[Cell]:
-    """Every cell of the sweep in grid order: per setting, each model x seed, then each baseline."""
+def _init(config: SweepConfig, model: str, seed: int, *, read: bool) -> dict[str, Any]:
+    if config.init is None:
+        return {}
+    from aehrl_core.train.checkpoint import META, WEIGHTS  # defers torch: see _check_init
+
+    folder = init_folder(config.init, model, seed)
+    files = {name: (folder / name).read_bytes() for name in (META, WEIGHTS)} if read else None
+    return {"init": str(folder), "init_files": files}
+
+
+def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None, read_init: bool = False) -> list[Cell]:
+    """Every cell of the sweep in grid order: per setting, each model x seed, then each baseline.
+
+    ``read_init``: read the files of the runs the sweep's ``init`` names into the cells (to run them).
+    """
     plugins = plugins or default_plugins()
     cells = []
     for name in config.grid.scenarios:
@@ -217,7 +282,8 @@ def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None) -> l
                 cell_id = f"{hierarchy_id(entry.hierarchy)}-{scenario.name}-s{seed}"
                 cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), hierarchy=str(path),
                                   hierarchy_text=text, seed=seed, iterations=entry.iterations or config.iterations,
-                                  trainer_type=config.trainer_type, trainer=config.trainer_params, **common))
+                                  trainer_type=config.trainer_type, trainer=config.trainer_params,
+                                  **_init(config, hierarchy_id(entry.hierarchy), seed, read=read_init), **common))
         for spec in config.evaluation.baselines:
             cell_id = f"{spec}-{scenario.name}"
             cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), baseline=spec, **common))

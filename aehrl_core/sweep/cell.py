@@ -64,10 +64,21 @@ def _train_cell(cell: Cell, scenario: Scenario, tracking_uri: str, tags: dict[st
         if hierarchy.trainer.type != cell.trainer_type:
             raise AehrlError(f"{cell.hierarchy}: trains with '{hierarchy.trainer.type}', the sweep's trainer "
                              f"overrides are for '{cell.trainer_type}'")
-        result = train(hierarchy, scenario, seed=cell.seed, out=model, **common)
+        result = train(hierarchy, scenario, seed=cell.seed, out=model, init=_init(cell, out), **common)
     Tracker(tracking_uri).set_tags(tags, result.run_id)
     trained.write_text(json.dumps({"run_id": result.run_id, "iterations": result.iterations}) + "\n")
     return result.run_id
+
+
+def _init(cell: Cell, out: Path) -> Path | None:
+    """The run the cell starts from, its files written under the cell's folder (``init/``), or None."""
+    if not cell.init_files:
+        return None
+    folder = out / "init"
+    folder.mkdir(parents=True, exist_ok=True)
+    for name, data in cell.init_files.items():
+        (folder / name).write_bytes(data)
+    return folder
 
 
 def _discard(model: Path, out: Path, tracking_uri: str) -> None:

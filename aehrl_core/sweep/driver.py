@@ -77,14 +77,14 @@ def import_ray():
 def sweep(source: str | Path, *, address: str | None = None, max_concurrent: int | None = None,
           tracking_uri: str | None = None, out: str | Path | None = None, progress: bool = True) -> SweepResult:
     """Run every cell of a sweep file not done yet; see ``aehrl sweep --help`` and docs/scaling.md."""
-    config, base = load_sweep(source)
+    config, base = load_sweep(source, check_init=True)
     if max_concurrent is not None and max_concurrent < 1:
         raise AehrlError("--max-concurrent must be at least 1")
     uri = resolve_uri(tracking_uri)
     ray = import_ray()
     out = Path(out or config.out or Path("sweeps") / config.name).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    cells = plan_cells(config, base=base, out=out)
+    cells = plan_cells(config, base=base, out=out, read_init=True)
     started = time.time()
     # a direct client even on SQLite: it only reads here, and it makes the experiment (if new) with its
     # artifacts in a plain folder that direct SQLite users (aehrl train, ...) can write too
