@@ -4,8 +4,9 @@
 # model (no imitation warm start for any), the trainer's defaults otherwise. 18 training cells,
 # then random (the paper's RA), greedy and local_search@2000, all on the same 500 evaluation
 # contexts of seed 0. `aehrl compare` on its reports gives the seed-level tests (docs/results.md).
-# Every model starts from scratch: the sweep format has no "start from a checkpoint" setting, so
-# (b) and (c) are not warm-started from (a).
+# Every model starts from its own setting-(a) run of the same seed (`init`: the networks are
+# size-agnostic), so run reproduce_a first, from the same working directory: each model has then
+# trained on 51200 plans of (a) and 10240 of (c), every model alike.
 #   aehrl sweep experiments/reproduce_c.yaml --max-concurrent 2
 name: reproduce_c
 description: issue 14, setting (c), equal budgets, seeds as the unit
@@ -20,3 +21,4 @@ evaluation:
   seed: 0
   baselines: [random, greedy, local_search@2000]
 retries: 1
+init: sweeps/reproduce_a/cells/{model}-setting_a-s{seed}/model

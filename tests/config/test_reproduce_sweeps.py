@@ -51,6 +51,22 @@ def test_reproduce_sweep_validates_with_equal_budgets(setting, tmp_path):
     assert {(c.episodes, c.eval_seed) for c in cells} == {(500, 0)}  # the same contexts for every contender
 
 
+
+@pytest.mark.parametrize("setting", ["b", "c"])
+def test_b_and_c_start_every_model_from_its_own_setting_a_run(setting, tmp_path, monkeypatch):
+    """``init`` names, for every cell of (b) and (c), the cell of reproduce_a with the same model and seed, where
+    reproduce_a run from the same working directory writes it."""
+    monkeypatch.chdir(tmp_path)
+    plugins = default_plugins()
+    a, a_base = load_sweep(EXPERIMENTS / "reproduce_a.yaml", plugins=plugins)
+    a_cells = {c.id: c for c in plan_cells(a, base=a_base, out=Path(a.out or f"sweeps/{a.name}").resolve(),
+                                           plugins=plugins)}
+    config, base = load_sweep(EXPERIMENTS / f"reproduce_{setting}.yaml", plugins=plugins)
+    train = [c for c in plan_cells(config, base=base, out=tmp_path / "out", plugins=plugins) if c.kind == "train"]
+    for cell in train:
+        model, _, seed = cell.id.split("-")
+        assert cell.init == str(Path(a_cells[f"{model}-setting_a-{seed}"].out) / "model"), cell.id
+
 #: what each ablation of experiments/ablation_a.yaml changes in the default AeHRL4 (besides its name)
 ABLATIONS = {
     "aehrl4_no_attention_fix": {("options", 0, "encoder", "pre_norm"): False,
