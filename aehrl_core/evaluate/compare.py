@@ -30,7 +30,7 @@ from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.plots import comparison_chart, search_budget
 from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
-                                       seed_welch, stars, welch)
+                                       seed_stds, seed_welch, stars, welch)
 
 _FAMILY = re.compile(r"^(AeHRL|AtHRL|HRL)(\d+)$")
 
@@ -106,6 +106,21 @@ def _seed_level(test: dict[str, Any], a: dict[str, Any], b: dict[str, Any], rng:
     test["ci"] = bootstrap_difference(a_seeds, b_seeds, rng=rng, resamples=resamples, level=level)
 
 
+def _steadiness(test: dict[str, Any], a: dict[str, Any], b: dict[str, Any], rng: np.random.Generator,
+                resamples: int, level: float) -> None:
+    """Add ``test["std"]``: ``a``'s APS deviation over the contexts against ``b``'s, the seed as the unit (the
+    paper's "steadier than AtRL"): Welch's test on the per-seed standard deviations and the bootstrap interval of
+    their difference. Nothing where a side has one seed."""
+    a_seeds, b_seeds = _per_seed(a), _per_seed(b)
+    if len(a_seeds) < 2 or len(b_seeds) < 2:
+        return
+    a_std, b_std = seed_stds(a_seeds), seed_stds(b_seeds)
+    t, df, p = welch(a_std, b_std)
+    test["std"] = {"diff": float(np.mean(a_std) - np.mean(b_std)), "t": t, "df": df, "p": p,
+                   "ci": bootstrap_difference(a_seeds, b_seeds, rng=rng, resamples=resamples, level=level,
+                                              statistic="std"), "seeds": (len(a_seeds), len(b_seeds))}
+
+
 def comparison_rows(contenders: dict[str, Any], *, seed: int = 0, resamples: int = RESAMPLES,
                     level: float = LEVEL) -> list[dict[str, Any]]:
     """One row per contender: summary, ratio to local_search, and (for AeHRL) tests against the others.
@@ -137,11 +152,16 @@ def comparison_rows(contenders: dict[str, Any], *, seed: int = 0, resamples: int
                         test["p_paired"] = paired(a, b)[2]
                     rng = np.random.default_rng([seed, zlib.crc32(f"{label} vs {other}".encode())])
                     _seed_level(test, entry, contenders[other], rng, resamples, level)
+                    if other == "AtRL":
+                        _steadiness(test, entry, contenders[other], rng, resamples, level)
         rows.append(row)
     family = [test for row in rows for test in row["tests"].values() if "seed_p" in test]
     for test, p_holm in zip(family, holm([test["seed_p"] for test in family])):
         test["p_holm"] = p_holm
         test["stars"] = stars(p_holm) if test["seed_t"] > 0 else ""
+    steady = [test["std"] for row in rows for test in row["tests"].values() if "std" in test]
+    for test, p_holm in zip(steady, holm([test["p"] for test in steady])):
+        test["p_holm"] = p_holm
     order = {"AeHRL": 0, "AtHRL": 1, "HRL": 2}
 
     def key(row):
@@ -216,11 +236,21 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
         lines.append(f"| {row['model']} | {row.get('seeds', 1)} | {row['aps']:.1f} ± {row['aps_std']:.1f} | "
                      f"{to_bound} | {row['normalised']:.3f} | {row['sampled']:.1f} ± {row['sampled_std']:.1f} | "
                      f"{row['makespan']:.0f} | {row['ms_per_plan']:.1f} | {ratio} | " + " | ".join(cells) + " |")
+    steady = [(row["model"], row["tests"]["AtRL"]["std"]) for row in rows if "std" in row["tests"].get("AtRL", {})]
+    if steady:
+        lines += ["", "Steadiness against AtRL (the paper: AeHRL's APS deviates less): the difference of the mean "
+                  "over seeds of each seed's standard deviation of the scores over the contexts (negative: AeHRL "
+                  f"steadier), Welch's test on the per-seed deviations, its {level:.0%} two-level bootstrap "
+                  "interval, Holm p over these rows.", ""]
+        lines += [f"- {model} vs AtRL: {t['diff']:+.1f} [{t['ci'][0]:+.1f}, {t['ci'][1]:+.1f}] (Holm p="
+                  f"{t['p_holm']:.2g}, p={t['p']:.2g}; {t['seeds'][0]} vs {t['seeds'][1]} seeds)" for model, t in steady]
     return "\n".join(lines) + "\n"
 
 
 #: the CSV's seed-level columns (blank where a side has one seed): difference, p, Holm p, interval
 _SEED_COLUMNS = ("seed_diff", "seed_p", "p_holm", "ci_low", "ci_high")
+#: the CSV's steadiness columns against AtRL (``std_<column>_vs_AtRL``; blank without a seed-level test)
+_STD_COLUMNS = ("diff", "p", "p_holm", "ci_low", "ci_high")
 
 
 def _seed_value(test: dict[str, Any], column: str) -> Any:
@@ -251,7 +281,8 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
                              "ms_per_plan", "ratio_to_local_search", "ratio_to_bound", "bound"]
                             + [f"p_vs_{t}" for t in tests]
                             + [f"stars_vs_{t}" for t in tests] + [f"p_paired_vs_{t}" for t in tests] + ["seeds"]
-                            + [f"{c}_vs_{t}" for c in _SEED_COLUMNS for t in tests])
+                            + [f"{c}_vs_{t}" for c in _SEED_COLUMNS for t in tests]
+                            + [f"std_{c}_vs_AtRL" for c in _STD_COLUMNS])
             for r in rows:
                 writer.writerow([r["model"], r["aps"], r["aps_std"], r["normalised"], r["sampled"], r["sampled_std"],
                                  r["makespan"], r["ms_per_plan"], r["ratio_to_local_search"],
@@ -259,7 +290,8 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
                                 + [r["tests"].get(t, {}).get("p", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("stars", "") for t in tests]
                                 + [r["tests"].get(t, {}).get("p_paired", "") for t in tests] + [r["seeds"]]
-                                + [_seed_value(r["tests"].get(t, {}), c) for c in _SEED_COLUMNS for t in tests])
+                                + [_seed_value(r["tests"].get(t, {}), c) for c in _SEED_COLUMNS for t in tests]
+                                + [_seed_value(r["tests"].get("AtRL", {}).get("std", {}), c) for c in _STD_COLUMNS])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
         done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
                                                                                   (".md", ".csv", ".png")]}

@@ -61,6 +61,11 @@ def seed_means(per_seed: Sequence[Sequence[float]]) -> list[float]:
     return [math.fsum(values) / len(values) for values in per_seed]
 
 
+def seed_stds(per_seed: Sequence[Sequence[float]]) -> list[float]:
+    """Each training seed's standard deviation over its contexts (ddof = 1): how steady that seed's plans are."""
+    return [mean_std(values)[1] for values in per_seed]
+
+
 def seed_welch(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], *, b_fixed: bool = False
                ) -> tuple[float, float, float] | None:
     """Welch's test with the training seed as the unit: ``(t, df, p)`` on the per-seed means, or None.
@@ -77,8 +82,12 @@ def seed_welch(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], *, b_
 
 
 def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[float]], *, rng: np.random.Generator,
-                         resamples: int = RESAMPLES, level: float = LEVEL) -> tuple[float, float]:
+                         resamples: int = RESAMPLES, level: float = LEVEL, statistic: str = "mean"
+                         ) -> tuple[float, float]:
     """Two-level percentile bootstrap interval of ``mean(seed means of a) - mean(seed means of b)``.
+
+    ``statistic="std"``: of the mean of the seeds' standard deviations over the contexts instead (ddof = 1
+    on each resample), the difference in steadiness.
 
     Every seed of both contenders was evaluated on the same contexts, so each resample draws the contexts
     once (with replacement, shared by every seed of ``a`` and ``b``), then ``a``'s seeds and ``b``'s seeds
@@ -96,8 +105,13 @@ def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[floa
     weights = np.bincount((np.arange(resamples)[:, None] * n + contexts).ravel(), minlength=resamples * n
                           ).reshape(resamples, n) / n
 
-    def resampled(x: np.ndarray) -> np.ndarray:  # (resamples,): the mean of each resample's seed means
+    if statistic not in ("mean", "std"):
+        raise ValueError(f"statistic must be 'mean' or 'std', got {statistic!r}")
+
+    def resampled(x: np.ndarray) -> np.ndarray:  # (resamples,): the mean of each resample's seed statistics
         per_seed = weights @ x.T  # (resamples, S): each seed on the resampled contexts
+        if statistic == "std":
+            per_seed = np.sqrt(np.maximum(weights @ (x ** 2).T - per_seed ** 2, 0.0) * n / max(n - 1, 1))
         seeds = rng.integers(0, x.shape[0], size=(resamples, x.shape[0]))
         return np.take_along_axis(per_seed, seeds, axis=1).mean(axis=1)
 

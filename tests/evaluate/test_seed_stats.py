@@ -235,3 +235,49 @@ def test_a_rival_with_one_seed_is_left_out_of_the_family():
     assert "seed_p" not in tests["AtRL"] and tests["AtRL"]["seeds"] == (3, 1)
     assert tests["HRL4"]["p_holm"] == pytest.approx(tests["HRL4"]["seed_p"])  # a family of one
     assert ONE_SEED in markdown_table("setting_a", rows, 4)
+
+
+# --------------------------------------------------------------------------- steadiness (the paper: AeHRL deviates less)
+
+def test_steadiness_is_welch_on_the_per_seed_deviations(tmp_path):
+    # AeHRL4's seeds spread the contexts a little less than AtRL's: its scores are the contexts squeezed by 0.8
+    steady = {"AeHRL4": [[400 + 0.8 * (c - 400) + o for c in CONTEXTS] for o in (20.0, 21.0, 19.0)],
+              "AtRL": [[c + o + w for c, w in zip(CONTEXTS, wobble)] for o, wobble in
+                       ((45.0, (0, 3, -3, 0)), (40.0, (2, 0, 0, -2)), (50.0, (0, 0, 5, 0)))]}
+    paths = [_report(tmp_path / f"s{k}.json", [_contender(m, "learned", f"cells/{m}-s{k}", steady[m][k])
+                                               for m in steady]) for k in range(3)]
+    done = compare(paths, tmp_path / "out", seed=1)["setting_a"]
+    test = next(r for r in done["rows"] if r["model"] == "AeHRL4")["tests"]["AtRL"]["std"]
+    a_std = [np.std(s, ddof=1) for s in steady["AeHRL4"]]
+    b_std = [np.std(s, ddof=1) for s in steady["AtRL"]]
+    ref = scipy_stats.ttest_ind(a_std, b_std, equal_var=False)
+    assert (test["t"], test["p"]) == pytest.approx((ref.statistic, ref.pvalue), rel=1e-10)
+    assert test["diff"] == pytest.approx(np.mean(a_std) - np.mean(b_std)) and test["diff"] < -40
+    assert test["p_holm"] == test["p"] and test["seeds"] == (3, 3)  # one AeHRL row: a family of one
+    low, high = test["ci"]
+    assert low < test["diff"] < high < 0
+    md = done["markdown"]
+    assert f"- AeHRL4 vs AtRL: {test['diff']:+.1f} [{low:+.1f}, {high:+.1f}] (Holm p=" in md
+    with open(tmp_path / "out" / "comparison.csv", newline="") as fh:
+        row = next(r for r in csv.DictReader(fh) if r["model"] == "AeHRL4")
+    assert float(row["std_diff_vs_AtRL"]) == pytest.approx(test["diff"]) and row["std_ci_high_vs_AtRL"] != ""
+
+
+def test_the_std_bootstrap_matches_a_direct_reimplementation():
+    a, b = _noisy(4, 30, 5.0, 1), _noisy(3, 30, 0.0, 2)
+    got = bootstrap_difference(a, b, rng=np.random.default_rng(7), resamples=300, level=0.9, statistic="std")
+    a, b = np.asarray(a), np.asarray(b)
+    rng = np.random.default_rng(7)
+    contexts = rng.integers(0, 30, size=(300, 30))
+    seeds = [rng.integers(0, x.shape[0], size=(300, x.shape[0])) for x in (a, b)]
+    diffs = [np.mean([np.std(a[k][contexts[r]], ddof=1) for k in seeds[0][r]])
+             - np.mean([np.std(b[k][contexts[r]], ddof=1) for k in seeds[1][r]]) for r in range(300)]
+    assert got == pytest.approx(tuple(np.percentile(diffs, [5, 95])), rel=1e-9)
+    with pytest.raises(ValueError, match="statistic"):
+        bootstrap_difference(a, b, rng=np.random.default_rng(0), statistic="median")
+
+
+def test_one_seed_gives_no_steadiness_test(tmp_path):
+    done = compare(_reports(tmp_path, seeds=1), tmp_path / "out")["setting_a"]
+    assert all("std" not in t for r in done["rows"] for t in r["tests"].values())
+    assert "Steadiness" not in done["markdown"]
