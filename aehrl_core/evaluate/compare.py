@@ -244,7 +244,53 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
                   "interval, Holm p over these rows.", ""]
         lines += [f"- {model} vs AtRL: {t['diff']:+.1f} [{t['ci'][0]:+.1f}, {t['ci'][1]:+.1f}] (Holm p="
                   f"{t['p_holm']:.2g}, p={t['p']:.2g}; {t['seeds'][0]} vs {t['seeds'][1]} seeds)" for model, t in steady]
+    if claims := verdicts(rows):
+        lines += ["", "The paper's claims, the training seed as the unit (holds: ahead with Holm p below the level "
+                  "the paper claims; does not hold: behind, the interval excluding 0; else not separable at this "
+                  "budget):", "", *claims]
     return "\n".join(lines) + "\n"
+
+
+#: the paper's claims about AeHRL (Fig. 4, Sec. IV-C): (rival, the claim, the level it claims, the statistic);
+#: "steadier" has no level in the paper, so the usual 0.05
+CLAIMS = (("RA", "above {rival}", 0.001, "mean"), ("AtRL", "above {rival}", 0.01, "mean"),
+          ("HRLn", "above its ablation {rival}", 0.01, "mean"),
+          ("AtRL", "steadier than {rival} (a smaller APS deviation)", 0.05, "std"))
+
+
+def verdicts(rows: list[dict[str, Any]]) -> list[str]:
+    """One line per AeHRL model and claim of the paper, decided by the seed-level test.
+
+    ``holds``: ahead in the claimed direction with Holm p below the level the paper claims; ``does not hold``:
+    the other way, its interval excluding 0; ``not separable at this budget``: neither. Without seed-level
+    tests (one seed a side) there is no verdict.
+    """
+    lines = []
+    for row in rows:
+        m = _FAMILY.match(row["model"])
+        if not m or m.group(1) != "AeHRL":
+            continue
+        for rival, claim, level, statistic in CLAIMS:
+            rival = rival.replace("n", m.group(2)) if rival.endswith("n") else rival
+            test = row["tests"].get(rival, {})
+            if statistic == "std":
+                test = test.get("std", {})
+                diff, ahead = test.get("diff"), test.get("diff", 0) < 0
+            else:
+                diff, ahead = test.get("seed_diff"), test.get("seed_diff", 0) > 0
+            if "ci" not in test:
+                continue
+            low, high = test["ci"]
+            if ahead and test["p_holm"] < level:
+                verdict = "holds"
+            elif not ahead and (high < 0 or low > 0):
+                verdict = "does not hold"
+            else:
+                verdict = "not separable at this budget"
+            unit = "APS deviation" if statistic == "std" else "APS"
+            lines.append(f"- {row['model']} {claim.format(rival=rival)}: **{verdict}** (Δ {unit} {diff:+.1f} "
+                         f"[{low:+.1f}, {high:+.1f}], Holm p={test['p_holm']:.2g}; the paper claims p<{level:g})")
+    return lines
 
 
 #: the CSV's seed-level columns (blank where a side has one seed): difference, p, Holm p, interval

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 from scipy import stats as scipy_stats
 
-from aehrl_core.evaluate.compare import ONE_SEED, compare, comparison_rows, load_reports, markdown_table
+from aehrl_core.evaluate.compare import ONE_SEED, compare, comparison_rows, load_reports, markdown_table, verdicts
 from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import bootstrap_difference, holm, seed_means, seed_welch, stars
 from helpers import run_cli
@@ -281,3 +281,20 @@ def test_one_seed_gives_no_steadiness_test(tmp_path):
     done = compare(_reports(tmp_path, seeds=1), tmp_path / "out")["setting_a"]
     assert all("std" not in t for r in done["rows"] for t in r["tests"].values())
     assert "Steadiness" not in done["markdown"]
+
+
+def test_each_claim_gets_its_verdict_from_the_seed_level_tests(tmp_path):
+    done = compare(_reports(tmp_path), tmp_path / "out", seed=3)["setting_a"]
+    tests = next(r for r in done["rows"] if r["model"] == "AeHRL4")["tests"]
+    lines = verdicts(done["rows"])
+    assert [line.split(":")[0] for line in lines] == [
+        "- AeHRL4 above RA", "- AeHRL4 above AtRL", "- AeHRL4 above its ablation HRL4",
+        "- AeHRL4 steadier than AtRL (a smaller APS deviation)"]
+    assert "**holds**" in lines[0]  # far ahead of RA, Holm p far below 0.001
+    assert tests["AtRL"]["ci"][1] < 0 and "**does not hold**" in lines[1]  # 25 behind, the interval below 0
+    # 20 ahead of HRL4 with Holm p 0.019: significant at 0.05, not at the paper's 0.01
+    assert 0.01 < tests["HRL4"]["p_holm"] < 0.05 and "**not separable at this budget**" in lines[2]
+    assert "**not separable at this budget**" in lines[3]  # the same spread over the contexts on both sides
+    assert f"(Δ APS {tests['HRL4']['seed_diff']:+.1f} [" in lines[2] and "the paper claims p<0.01)" in lines[2]
+    assert "\n".join(lines) in done["markdown"]
+    assert verdicts(compare(_reports(tmp_path, seeds=1), tmp_path / "one")["setting_a"]["rows"]) == []
