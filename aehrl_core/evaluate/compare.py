@@ -243,7 +243,8 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
                   f"steadier), Welch's test on the per-seed deviations, its {level:.0%} two-level bootstrap "
                   "interval, Holm p over these rows.", ""]
         lines += [f"- {model} vs AtRL: {t['diff']:+.1f} [{t['ci'][0]:+.1f}, {t['ci'][1]:+.1f}] (Holm p="
-                  f"{t['p_holm']:.2g}, p={t['p']:.2g}; {t['seeds'][0]} vs {t['seeds'][1]} seeds)" for model, t in steady]
+                  f"{t['p_holm']:.2g}, p={t['p']:.2g}; {t['seeds'][0]} vs {t['seeds'][1]} seeds)"
+                  for model, t in steady]
     if claims := verdicts(rows):
         lines += ["", "The paper's claims, the training seed as the unit (holds: ahead with Holm p below the level "
                   "the paper claims; does not hold: behind, the interval excluding 0; else not separable at this "

@@ -237,7 +237,7 @@ def test_a_rival_with_one_seed_is_left_out_of_the_family():
     assert ONE_SEED in markdown_table("setting_a", rows, 4)
 
 
-# --------------------------------------------------------------------------- steadiness (the paper: AeHRL deviates less)
+# ------------------------------------------------------------- steadiness (the paper: AeHRL deviates less)
 
 def test_steadiness_is_welch_on_the_per_seed_deviations(tmp_path):
     # AeHRL4's seeds spread the contexts a little less than AtRL's: its scores are the contexts squeezed by 0.8
