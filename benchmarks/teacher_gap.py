@@ -4,8 +4,10 @@ On ``--contexts`` validation contexts ``("validation", --seed, 0..N-1)`` of the 
 model's greedy plan and the teacher's (``local_search`` at ``--budget`` simulations, search seed
 ``--teacher-seed``, as the imitation warm start asks it) are scored by the simulator; then, for every field
 and every pair of fields, the model's plan with the teacher's values there, and the teacher's with the
-model's: the points each field's decisions are worth. Last, what the plans look like: robots used, the
-main robot's share of the POIs, onboard classifications, co-driven legs and co-controlled captures.
+model's: the points each field's decisions are worth. Then what the plans look like: robots used, the
+main robot's share of the POIs, onboard classifications, co-driven legs and co-controlled captures. Last,
+which POIs the plans give robots other than the main one: their share, and beside the main robot's POIs the
+mean simulated end of their classification, distance from the base and points.
 
     .venv/bin/python benchmarks/teacher_gap.py RUN [--contexts 32] [--budget 200] [--seed 0] [--teacher-seed 5]
 """
@@ -28,6 +30,15 @@ def structure(plan: dict[str, np.ndarray]) -> list[float]:
     counts = np.bincount(plan["robot"])
     return [float((counts > 0).sum()), float(counts.max() / counts.sum()), float(np.mean(plan["detect"] == 0)),
             float(np.mean(plan["nav"] > 0)), float(np.mean(plan["capture"] > 0))]
+
+
+def by_robot(scenario, context, compiled, plan: dict[str, np.ndarray]) -> np.ndarray:
+    """Per POI: (on another robot than the main one, classification end s, distance from the base m, points)."""
+    out, _ = scenario.run(compiled, plan, record=True)
+    robot = np.asarray(plan["robot"])
+    base = np.asarray(context.base, dtype=float)
+    far = [float(np.hypot(t.x - base[0], t.y - base[1])) for t in context.tasks]
+    return np.column_stack([robot != np.bincount(robot).argmax(), out.end, far, compiled.points])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -65,6 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     for name, plans in (("model", student), ("teacher", teacher)):
         cells = np.mean([structure(p) for p in plans], axis=0)
         print(f"{name:<10}{cells[0]:>8.2f}" + "".join(f"{v:>{w}.2f}" for v, w in zip(cells[1:], (7, 9, 11, 13))))
+    print(f"{'POIs':<10}{'on others':>10}{'end: main / others (s)':>25}{'from base (m)':>18}{'points':>14}")
+    for name, plans in (("model", student), ("teacher", teacher)):
+        rows = np.concatenate([by_robot(scenario, *cc, p) for cc, p in zip(zip(contexts, compiled), plans)])
+        other = rows[:, 0] > 0
+        pairs = ["/".join(f"{rows[m, col].mean():.0f}" if m.any() else "-" for m in (~other, other))
+                 for col in (1, 2, 3)]
+        print(f"{name:<10}{other.mean():>10.3f}{pairs[0]:>25}{pairs[1]:>18}{pairs[2]:>14}")
     return 0
 
 
