@@ -7,7 +7,9 @@ and every pair of fields, the model's plan with the teacher's values there, and 
 model's: the points each field's decisions are worth. Then what the plans look like: robots used, the
 main robot's share of the POIs, onboard classifications, co-driven legs and co-controlled captures. Last,
 which POIs the plans give robots other than the main one: their share, and beside the main robot's POIs the
-mean simulated end of their classification, distance from the base and points.
+mean simulated end of their classification, distance from the base and points; and whether their choice
+matters: the teacher's score when those POIs' decisions trade places with the same number of other POIs'
+(the POIs nearest the base, or random ones, seeded), the robots' counts unchanged.
 
     .venv/bin/python benchmarks/teacher_gap.py RUN [--contexts 32] [--budget 200] [--seed 0] [--teacher-seed 5]
 """
@@ -39,6 +41,23 @@ def by_robot(scenario, context, compiled, plan: dict[str, np.ndarray]) -> np.nda
     base = np.asarray(context.base, dtype=float)
     far = [float(np.hypot(t.x - base[0], t.y - base[1])) for t in context.tasks]
     return np.column_stack([robot != np.bincount(robot).argmax(), out.end, far, compiled.points])
+
+
+def moved(plan: dict[str, np.ndarray], context, rng: np.random.Generator | None) -> dict[str, np.ndarray]:
+    """``plan`` with its other robots' POIs' decisions traded with those of the POIs nearest the base (no
+    ``rng``), or of random POIs: every field of a POI moves with it, so each robot keeps its number of POIs."""
+    robot = np.asarray(plan["robot"])
+    others = np.flatnonzero(robot != np.bincount(robot).argmax())
+    base = np.asarray(context.base, dtype=float)
+    far = np.array([np.hypot(t.x - base[0], t.y - base[1]) for t in context.tasks])
+    chosen = rng.choice(len(robot), len(others), replace=False) if rng is not None else np.argsort(far)[:len(others)]
+    leave = sorted(set(others) - set(chosen), key=lambda t: far[t])
+    take = sorted(set(chosen) - set(others), key=lambda t: far[t])
+    out = {f: np.array(v, copy=True) for f, v in plan.items()}
+    for a, b in zip(leave, take):
+        for f in out:
+            out[f][a], out[f][b] = plan[f][b], plan[f][a]
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -83,6 +102,10 @@ def main(argv: list[str] | None = None) -> int:
         pairs = ["/".join(f"{rows[m, col].mean():.0f}" if m.any() else "-" for m in (~other, other))
                  for col in (1, 2, 3)]
         print(f"{name:<10}{other.mean():>10.3f}{pairs[0]:>25}{pairs[1]:>18}{pairs[2]:>14}")
+    rng = np.random.default_rng(args.seed)
+    for what, r in (("the POIs nearest the base", None), ("random POIs", rng)):
+        change = mean_score([moved(p, c, r) for p, c in zip(teacher, contexts)]) - base_t
+        print(f"the teacher's other robots on {what} instead: {change:+.1f}")
     return 0
 
 
