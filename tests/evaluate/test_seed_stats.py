@@ -240,8 +240,9 @@ def test_a_rival_with_one_seed_is_left_out_of_the_family():
 # ------------------------------------------------------------- steadiness (the paper: AeHRL deviates less)
 
 def test_steadiness_is_welch_on_the_per_seed_deviations(tmp_path):
-    # AeHRL4's seeds spread the contexts a little less than AtRL's: its scores are the contexts squeezed by 0.8
-    steady = {"AeHRL4": [[400 + 0.8 * (c - 400) + o for c in CONTEXTS] for o in (20.0, 21.0, 19.0)],
+    # AeHRL4's seeds spread the contexts less than AtRL's: its scores are the contexts squeezed by about 0.8
+    steady = {"AeHRL4": [[400 + k * (c - 400) + o for c in CONTEXTS] for k, o in ((0.8, 20.0), (0.78, 21.0),
+                                                                                  (0.82, 19.0))],
               "AtRL": [[c + o + w for c, w in zip(CONTEXTS, wobble)] for o, wobble in
                        ((45.0, (0, 3, -3, 0)), (40.0, (2, 0, 0, -2)), (50.0, (0, 0, 5, 0)))]}
     paths = [_report(tmp_path / f"s{k}.json", [_contender(m, "learned", f"cells/{m}-s{k}", steady[m][k])
