@@ -207,6 +207,11 @@ def _cell(value: float | None, fmt: str) -> str:
     return "" if value is None else format(value, fmt)
 
 
+def _rival(name: str, n: str) -> str:
+    """A rival as the table names it (``HRLn``, ``AtHRLn``, ``AtRL``), for the AeHRL model of ``n`` options."""
+    return name[:-1] + n if name.endswith("n") else name
+
+
 def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, resamples: int = RESAMPLES,
                    level: float = LEVEL) -> str:
     tests = ["RA", "AtRL", "HRLn", "AtHRLn"]
@@ -230,7 +235,7 @@ def markdown_table(setting: str, rows: list[dict[str, Any]], episodes: int, *, r
     for row in rows:
         m = _FAMILY.match(row["model"])
         n = m.group(2) if m else ""
-        others = [t.replace("n", n) if t.endswith("n") else t for t in tests]
+        others = [_rival(t, n) for t in tests]
         cells = [_seed_cell(row, t) for t in others] + [_context_cell(row, t) for t in others]
         ratio, to_bound = _cell(row["ratio_to_local_search"], ".3f"), _cell(row.get("ratio_to_bound"), ".3f")
         lines.append(f"| {row['model']} | {row.get('seeds', 1)} | {row['aps']:.1f} ± {row['aps_std']:.1f} | "
@@ -272,15 +277,14 @@ def verdicts(rows: list[dict[str, Any]]) -> list[str]:
         if not m or m.group(1) != "AeHRL":
             continue
         for rival, claim, level, statistic in CLAIMS:
-            rival = rival.replace("n", m.group(2)) if rival.endswith("n") else rival
+            rival = _rival(rival, m.group(2))
             test = row["tests"].get(rival, {})
             if statistic == "std":
                 test = test.get("std", {})
-                diff, ahead = test.get("diff"), test.get("diff", 0) < 0
-            else:
-                diff, ahead = test.get("seed_diff"), test.get("seed_diff", 0) > 0
             if "ci" not in test:
                 continue
+            diff = test["diff"] if statistic == "std" else test["seed_diff"]
+            ahead = diff < 0 if statistic == "std" else diff > 0
             low, high = test["ci"]
             if ahead and test["p_holm"] < level:
                 verdict = "holds"

@@ -96,6 +96,8 @@ def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[floa
     difference on the same contexts does not have, back into the interval.
     Shapes: a (S_a, C), b (S_b, C) -> (low, high)
     """
+    if statistic not in ("mean", "std"):
+        raise ValueError(f"statistic must be 'mean' or 'std', got {statistic!r}")
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
         raise ValueError(f"per-seed arrays over the same contexts expected, got shapes {a.shape} and {b.shape}")
@@ -104,9 +106,6 @@ def bootstrap_difference(a: Sequence[Sequence[float]], b: Sequence[Sequence[floa
     # (resamples, C): how often each resample drew each context; a seed's mean on it is a weighted mean
     weights = np.bincount((np.arange(resamples)[:, None] * n + contexts).ravel(), minlength=resamples * n
                           ).reshape(resamples, n) / n
-
-    if statistic not in ("mean", "std"):
-        raise ValueError(f"statistic must be 'mean' or 'std', got {statistic!r}")
 
     def resampled(x: np.ndarray) -> np.ndarray:  # (resamples,): the mean of each resample's seed statistics
         per_seed = weights @ x.T  # (resamples, S): each seed on the resampled contexts
