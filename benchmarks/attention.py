@@ -49,11 +49,11 @@ def _where(maps: dict[str, torch.Tensor], actions: dict[str, np.ndarray], scenar
 
 
 @contextlib.contextmanager
-def _uniform(policy: torch.nn.Module, option: str | None):
-    """``policy`` with option ``option`` (every option: None) attending uniformly, its weights restored after."""
+def _uniform(policy: torch.nn.Module, options: set[str]):
+    """``policy`` with the options named in ``options`` attending uniformly, its weights restored after."""
     saved = copy.deepcopy(policy.state_dict())
     for o in policy.options:
-        if option is None or o.name == option:
+        if o.name in options:
             for block in o.encoder.modules():
                 if isinstance(block, AttributeAttention):
                     torch.nn.init.zeros_(block.w_q.weight)
@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
         with torch.no_grad():
             out = trained.policy(batch, greedy=True, return_attention=True)
         actions = {f: a.numpy() for f, a in out.actions.items()}
-        sizes = dict(zip(("humans", "robots", "tasks"), contexts[0].sizes()))
+        sizes = dict(zip(ATTRIBUTES, contexts[0].sizes()))
         print(f"{run} ({trained.meta['model']}, {scenario.name}, {args.episodes} evaluation contexts)")
         for option, maps in (out.attention or {}).items():
             tokens = next(iter(maps.values())).shape[-1]
@@ -90,12 +90,12 @@ def main(argv: list[str] | None = None) -> int:
             print("  no attention (an encoder without it)")
         elif args.uniform:
             compiled = [scenario.compile(c) for c in contexts]
-            for option in [False, *out.attention, None]:
-                with _uniform(trained.policy, option) if option is not False else contextlib.nullcontext(
-                        trained.policy) as policy, torch.no_grad():
+            cases = {"as trained": set(), **{f"{o} uniform": {o} for o in out.attention},
+                     "every option uniform": set(out.attention)}
+            for what, options in cases.items():
+                with _uniform(trained.policy, options) as policy, torch.no_grad():
                     choices = policy.choices(policy(batch, greedy=True).actions)
                 score = np.mean([scenario.expected(c, ch)[0] for c, ch in zip(compiled, choices)])
-                what = "as trained" if option is False else f"{option or 'every option'} uniform"
                 print(f"  greedy plans, {what:<22} {score:8.1f}")
     return 0
 

@@ -34,23 +34,30 @@ def structure(plan: dict[str, np.ndarray]) -> list[float]:
             float(np.mean(plan["nav"] > 0)), float(np.mean(plan["capture"] > 0))]
 
 
+def _others(plan: dict[str, np.ndarray]) -> np.ndarray:
+    """Per POI: whether the plan gives it to a robot other than the one with the most POIs."""
+    robot = np.asarray(plan["robot"])
+    return robot != np.bincount(robot).argmax()
+
+
+def _from_base(context) -> np.ndarray:
+    """Per POI: its distance from the base (m)."""
+    bx, by = context.base
+    return np.array([np.hypot(t.x - bx, t.y - by) for t in context.tasks])
+
+
 def by_robot(scenario, context, compiled, plan: dict[str, np.ndarray]) -> np.ndarray:
     """Per POI: (on another robot than the main one, classification end s, distance from the base m, points)."""
     out, _ = scenario.run(compiled, plan, record=True)
-    robot = np.asarray(plan["robot"])
-    base = np.asarray(context.base, dtype=float)
-    far = [float(np.hypot(t.x - base[0], t.y - base[1])) for t in context.tasks]
-    return np.column_stack([robot != np.bincount(robot).argmax(), out.end, far, compiled.points])
+    return np.column_stack([_others(plan), out.end, _from_base(context), compiled.points])
 
 
 def moved(plan: dict[str, np.ndarray], context, rng: np.random.Generator | None) -> dict[str, np.ndarray]:
     """``plan`` with its other robots' POIs' decisions traded with those of the POIs nearest the base (no
     ``rng``), or of random POIs: every field of a POI moves with it, so each robot keeps its number of POIs."""
-    robot = np.asarray(plan["robot"])
-    others = np.flatnonzero(robot != np.bincount(robot).argmax())
-    base = np.asarray(context.base, dtype=float)
-    far = np.array([np.hypot(t.x - base[0], t.y - base[1]) for t in context.tasks])
-    chosen = rng.choice(len(robot), len(others), replace=False) if rng is not None else np.argsort(far)[:len(others)]
+    others = np.flatnonzero(_others(plan))
+    far = _from_base(context)
+    chosen = rng.choice(len(far), len(others), replace=False) if rng is not None else np.argsort(far)[:len(others)]
     leave = sorted(set(others) - set(chosen), key=lambda t: far[t])
     take = sorted(set(chosen) - set(others), key=lambda t: far[t])
     out = {f: np.array(v, copy=True) for f, v in plan.items()}
