@@ -171,13 +171,12 @@ def _check_init(config: SweepConfig, exists: bool) -> None:
         raise LocatedValueError(("init",), f"needs {missing}: every model and seed starts from its own run")
     if not exists:
         return
-    for entry in config.grid.hierarchies:
+    for model in (hierarchy_id(entry.hierarchy) for entry in config.grid.hierarchies):
         for seed in config.grid.seeds:
-            folder = init_folder(config.init, hierarchy_id(entry.hierarchy), seed)
+            folder = init_folder(config.init, model, seed)
             if not ((folder / META).is_file() and (folder / WEIGHTS).is_file()):
-                raise LocatedValueError(("init",), f"no trained run of {hierarchy_id(entry.hierarchy)}, seed {seed} "
-                                                   f"at {folder} (its {META} and {WEIGHTS}): run the sweep that "
-                                                   "trains it first")
+                raise LocatedValueError(("init",), f"no trained run of {model}, seed {seed} at {folder} (its {META} "
+                                                   f"and {WEIGHTS}): run the sweep that trains it first")
 
 
 def _unique(values: list, loc: tuple[str, ...], what: str) -> None:
@@ -278,12 +277,13 @@ def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None, read
         for entry in config.grid.hierarchies:
             path = hierarchy_file(entry.hierarchy, base)
             text = path.read_text(encoding="utf-8")
+            model = hierarchy_id(entry.hierarchy)
             for seed in config.grid.seeds:
-                cell_id = f"{hierarchy_id(entry.hierarchy)}-{scenario.name}-s{seed}"
+                cell_id = f"{model}-{scenario.name}-s{seed}"
                 cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), hierarchy=str(path),
                                   hierarchy_text=text, seed=seed, iterations=entry.iterations or config.iterations,
                                   trainer_type=config.trainer_type, trainer=config.trainer_params,
-                                  **_init(config, hierarchy_id(entry.hierarchy), seed, read=read_init), **common))
+                                  **_init(config, model, seed, read=read_init), **common))
         for spec in config.evaluation.baselines:
             cell_id = f"{spec}-{scenario.name}"
             cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), baseline=spec, **common))
