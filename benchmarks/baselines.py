@@ -1,11 +1,17 @@
-"""Mean expected score, makespan and time per plan of the non-learning baselines.
+"""Mean expected score, makespan and time per plan of the non-learning baselines (and of trained runs).
 
     python benchmarks/baselines.py --setting a --contexts 20
     python benchmarks/baselines.py --setting c --contexts 3 --budgets 1000
+    python benchmarks/baselines.py --setting setting_a_30min --contexts 100 --budgets 2000 --runs RUN
 
 Contexts are the first N of the evaluation stream (seed 0), the same ones every evaluation uses;
-local search runs with seed = context index. Timings depend on what else the machine runs, so
-the load average is printed beside them.
+local search runs with seed = context index; ``--runs`` adds trained models, greedy-decoded one context at
+a time. Timings depend on what else the machine runs, so the load average is printed beside them.
+
+With a deadline (a scenario's ``deadline_s``) three columns more: the share of plans whose work ends by the
+deadline (every classification and every robot's departure from its last POI: such a plan's makespan is at
+most the deadline plus the drive back), the mean overrun past it in seconds (0 for those plans), and the
+share of POIs classified after it (they score 0).
 """
 
 from __future__ import annotations
@@ -19,9 +25,19 @@ import numpy as np
 import aehrl_core as ae
 
 
-def run(planner, scenario, contexts, **kwargs) -> tuple[np.ndarray, np.ndarray, float]:
-    """Scores, makespans and mean seconds per plan of ``planner`` over ``contexts``."""
-    scores, makespans, seconds = [], [], 0.0
+def overrun(result, deadline: float) -> tuple[float, float]:
+    """Seconds the plan's work (classifications, robots leaving their last POI) runs past ``deadline`` (0 if
+    none), and its share of POIs classified after it."""
+    tasks = result.tasks.values()
+    work_end = max(max(t.end, t.capture_end) for t in tasks)
+    return max(0.0, work_end - deadline), float(np.mean([t.end > deadline for t in tasks]))
+
+
+def run(planner, scenario, contexts, **kwargs) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """Scores, makespans, mean seconds per plan and (with a deadline) overruns and late shares of ``planner``
+    over ``contexts``."""
+    scores, makespans, seconds, late = [], [], 0.0, []
+    deadline = scenario.config.deadline_s
     for n, context in enumerate(contexts):
         start = time.perf_counter()
         plan = planner(scenario, context, seed=n, **kwargs)
@@ -29,7 +45,15 @@ def run(planner, scenario, contexts, **kwargs) -> tuple[np.ndarray, np.ndarray, 
         result = scenario.simulate(context, plan)
         scores.append(result.expected)
         makespans.append(result.makespan)
-    return np.array(scores), np.array(makespans), seconds / len(contexts)
+        if deadline is not None:
+            late.append(overrun(result, deadline))
+    return np.array(scores), np.array(makespans), seconds / len(contexts), np.array(late)
+
+
+def learned(run_dir: str, scenario):
+    """A trained run as a planner of ``scenario``: its greedy plan of one context."""
+    policy = ae.load_policy(run_dir, scenario=scenario)
+    return lambda scenario, context, seed: policy.assign(context, seed=seed)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,6 +62,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--contexts", type=int, default=20, help="evaluation contexts (default: 20)")
     parser.add_argument("--budgets", type=int, nargs="+", default=[1000, 8000],
                         help="local-search budgets in simulations (default: 1000 8000)")
+    parser.add_argument("--runs", nargs="*", default=[], help="trained model folders, greedy-decoded")
     args = parser.parse_args(argv)
     scenario = ae.load_scenario(f"setting_{args.setting}" if args.setting in ("a", "b", "c") else args.setting)
     plugins = scenario.plugins.baselines
@@ -45,13 +70,19 @@ def main(argv: list[str] | None = None) -> int:
     total = np.mean([scenario.compile(c).total_points for c in contexts])
     print(f"{scenario.name}: {args.contexts} evaluation contexts (seed 0), mean sum of points {total:.0f}; "
           f"load average {os.getloadavg()[0]:.2f}")
-    print(f"{'method':<22} {'expected':>16} {'makespan s':>11} {'s / plan':>9}")
+    deadline = scenario.config.deadline_s
+    print(f"{'method':<22} {'expected':>16} {'makespan s':>11} {'s / plan':>9}"
+          + ("" if deadline is None else f" {'in time':>8} {'overrun s':>10} {'POIs late':>10}"))
     rows = [("random", plugins.get("random"), {}), ("greedy", plugins.get("greedy"), {})]
     rows += [(f"local_search@{b}", plugins.get("local_search"), {"budget": b}) for b in args.budgets]
+    rows += [(path, learned(path, scenario), {}) for path in args.runs]
     for name, planner, kwargs in rows:
-        scores, makespans, seconds = run(planner, scenario, contexts, **kwargs)
+        scores, makespans, seconds, late = run(planner, scenario, contexts, **kwargs)
         sd = scores.std(ddof=1) if len(scores) > 1 else 0.0
-        print(f"{name:<22} {scores.mean():8.1f} +- {sd:5.1f} {makespans.mean():11.0f} {seconds:9.3f}", flush=True)
+        cells = "" if deadline is None else \
+            f" {np.mean(late[:, 0] == 0):8.2f} {late[:, 0].mean():10.0f} {late[:, 1].mean():10.3f}"
+        print(f"{name:<22} {scores.mean():8.1f} +- {sd:5.1f} {makespans.mean():11.0f} {seconds:9.3f}{cells}",
+              flush=True)
     print(f"load average at the end {os.getloadavg()[0]:.2f}")
     return 0
 
