@@ -149,8 +149,7 @@ def _run(args: argparse.Namespace) -> int:
     done = compare([report["path"]], folder)[setting]
     print()
     print(done["markdown"])
-    pareto = plots.pareto(report, folder / "pareto.png", title=f"{setting}: score against planning time").path
-    pictures = [*_pictures(out, checkpoints[0], setting, args.seed), pareto]
+    pictures = _pictures(out, checkpoints[0], setting, args.seed)
     print(f"files: {', '.join(done['files'])}")
     print(f"pictures: {', '.join(str(p) for p in pictures)}")
     print(f"training curves: {out}/runs/{setting}/*/curve.png; MLflow UI: `aehrl ui` (runs tagged "

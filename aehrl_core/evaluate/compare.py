@@ -9,8 +9,9 @@ paired t-test on the per-context expected scores stay beside them. Stars (the pa
 Holm-corrected seed-level p where the seeds allow a test, the per-context Welch p otherwise, and only
 when AeHRL is ahead. Non-learning references (greedy, local_search) are extra rows with every
 model's ratio to local_search, and every row has its mean ratio to the scenario's upper bound on
-each context's score (where the reports carry one). Output: ``comparison.md``, ``comparison.csv``
-and ``comparison.png``.
+each context's score (where the reports carry one). Output: ``comparison.md``, ``comparison.csv``,
+``comparison.png`` and ``pareto.png`` (APS against planning time, a model's seeds one point; with several
+settings each file's name ends in ``-<setting>``).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate.plots import comparison_chart, search_budget
+from aehrl_core.evaluate.plots import comparison_chart, pareto, search_budget
 from aehrl_core.evaluate.runner import FORMAT, summarise
 from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
                                        seed_stds, seed_welch, stars, welch)
@@ -168,7 +169,8 @@ def comparison_rows(contenders: dict[str, Any], *, seed: int = 0, resamples: int
         m = _FAMILY.match(row["model"])
         if m:
             return (0, -int(m.group(2)), order[m.group(1)], row["model"])
-        rank = {"AtRL": 1, "RA": 2}.get(row["model"].split(" ")[0], 3 if not row["model"].startswith(("greedy", "local")) else 4)
+        rank = {"AtRL": 1, "RA": 2}.get(row["model"].split(" ")[0],
+                                        4 if row["model"].startswith(("greedy", "local")) else 3)
         return (rank, 0, 0, row["model"])
 
     return sorted(rows, key=key)
@@ -344,6 +346,9 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
                                 + [_seed_value(r["tests"].get(t, {}), c) for c in _SEED_COLUMNS for t in tests]
                                 + [_seed_value(r["tests"].get("AtRL", {}).get("std", {}), c) for c in _STD_COLUMNS])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
-        done[setting] = {"rows": rows, "markdown": md, "chart": chart, "files": [str(stem.with_suffix(s)) for s in
-                                                                                  (".md", ".csv", ".png")]}
+        front = stem.with_name(stem.name.replace("comparison", "pareto")).with_suffix(".png")
+        pareto({"scenario": setting, "contenders": list(data["contenders"].values())}, front,
+               title=f"{setting}: score against planning time")
+        done[setting] = {"rows": rows, "markdown": md, "chart": chart,
+                         "files": [str(stem.with_suffix(s)) for s in (".md", ".csv", ".png")] + [str(front)]}
     return done

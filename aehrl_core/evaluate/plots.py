@@ -393,14 +393,21 @@ def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Pict
 
     Local search at several budgets (``local_search@250 ... @8000``) is joined into one curve, so a
     learned contender above or left of it plans better for its time. ``report`` is what
-    :func:`aehrl_core.evaluate.runner.evaluate` writes; its mean upper bound, if any, is a dashed line.
+    :func:`aehrl_core.evaluate.runner.evaluate` writes (or reports pooled by
+    :func:`aehrl_core.evaluate.compare.load_reports`: a contender with several training seeds in ``per_seed``
+    gets the standard error of its per-seed means, the seed as the unit); its mean upper bound, if any, is a
+    dashed line.
     """
     plt = _pyplot()
     points = []
     for c in report["contenders"]:
         s = c["summary"]
-        n = max(1, len(c.get("per_context", {}).get("expected", [])) or int(s.get("n", 1)))
-        points.append((c["label"], float(s["ms_per_plan"]), float(s["aps"]), float(s["aps_std"]) / np.sqrt(n)))
+        if len(seeds := c.get("per_seed") or []) > 1:
+            se = float(np.std([np.mean(x) for x in seeds], ddof=1) / np.sqrt(len(seeds)))
+        else:
+            n = max(1, len(c.get("per_context", {}).get("expected", [])) or int(s.get("n", 1)))
+            se = float(s["aps_std"]) / np.sqrt(n)
+        points.append((c["label"], float(s["ms_per_plan"]), float(s["aps"]), se))
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     search = sorted((budget, ms, aps, se) for label, ms, aps, se in points
                     if (budget := search_budget(label)) is not None)

@@ -6,6 +6,7 @@ import json
 import math
 
 import matplotlib
+import pytest
 
 matplotlib.use("Agg")
 
@@ -72,3 +73,26 @@ def test_labels_of_two_contenders_at_the_same_place_do_not_overlap(tmp_path, mon
     for n, (a, box_a) in enumerate(boxes):
         for b, box_b in boxes[n + 1:]:
             assert not box_a.overlaps(box_b), (a, b)
+
+
+
+def test_compare_draws_the_pareto_of_pooled_reports_a_models_seeds_one_point_with_their_standard_error(tmp_path,
+                                                                                                       monkeypatch):
+    from evaluate.test_seed_stats import _per_seed, _reports
+
+    from aehrl_core.evaluate import compare as compare_module
+
+    drawn = []
+    real = compare_module.pareto
+    monkeypatch.setattr(compare_module, "pareto", lambda report, path, **kw: drawn.append(real(report, path, **kw)))
+    sweep = _reports(tmp_path)  # one report per training seed, as aehrl sweep writes them, RA in its own
+    files = compare_module.compare(sweep, tmp_path / "out")["setting_a"]["files"]
+    assert files[-1] == str(tmp_path / "out" / "pareto.png")
+    assert (tmp_path / "out" / "pareto.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    points = {label: (aps, se) for label, _ms, aps, se in drawn[0].data["points"]}
+    assert sorted(points) == ["AeHRL4", "AtRL", "HRL4", "RA"]
+    # AeHRL4's seeds average 420, 421 and 419 over the contexts: the mean 420, std 1, standard error 1 / sqrt(3)
+    assert [sum(s) / len(s) for s in _per_seed("AeHRL4")] == [420.0, 421.0, 419.0]
+    assert points["AeHRL4"] == pytest.approx((420.0, 1 / math.sqrt(3)))
+    # one seed (the baseline): the standard error over its contexts, as in one report
+    assert points["RA"][1] == pytest.approx(math.sqrt(sum((v - 25.0) ** 2 for v in (10, 20, 30, 40)) / 3) / 2)
