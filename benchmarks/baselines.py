@@ -37,7 +37,7 @@ def run(planner, scenario, contexts, **kwargs) -> tuple[np.ndarray, np.ndarray, 
     """Scores, makespans, mean seconds per plan and (with a deadline) overruns and late shares of ``planner``
     over ``contexts``."""
     scores, makespans, seconds, late = [], [], 0.0, []
-    deadline = scenario.config.deadline_s
+    deadline = getattr(scenario.config, "deadline_s", None)  # a scenario plugin without deadlines has none
     for n, context in enumerate(contexts):
         start = time.perf_counter()
         plan = planner(scenario, context, seed=n, **kwargs)
@@ -70,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     total = np.mean([scenario.compile(c).total_points for c in contexts])
     print(f"{scenario.name}: {args.contexts} evaluation contexts (seed 0), mean sum of points {total:.0f}; "
           f"load average {os.getloadavg()[0]:.2f}")
-    deadline = scenario.config.deadline_s
+    deadline = getattr(scenario.config, "deadline_s", None)  # a scenario plugin without deadlines has none
     print(f"{'method':<22} {'expected':>16} {'makespan s':>11} {'s / plan':>9}"
           + ("" if deadline is None else f" {'in time':>8} {'overrun s':>10} {'POIs late':>10}"))
     rows = [("random", plugins.get("random"), {}), ("greedy", plugins.get("greedy"), {})]
