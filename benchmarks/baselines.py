@@ -8,10 +8,10 @@ Contexts are the first N of the evaluation stream (seed 0), the same ones every 
 local search runs with seed = context index; ``--runs`` adds trained models, greedy-decoded one context at
 a time. Timings depend on what else the machine runs, so the load average is printed beside them.
 
-With a deadline (a scenario's ``deadline_s``) three columns more: the share of plans whose work ends by the
-deadline (every classification and every robot's departure from its last POI: such a plan's makespan is at
-most the deadline plus the drive back), the mean overrun past it in seconds (0 for those plans), and the
-share of POIs classified after it (they score 0).
+With a deadline (a scenario's ``deadline_s``) three columns more: the share of plans whose every
+classification ends by the deadline (a robot leaves a POI before its classification ends, so such a plan's
+makespan is at most the deadline plus the drive back), the mean overrun past it in seconds (0 for those
+plans), and the share of POIs classified after it (they score 0).
 """
 
 from __future__ import annotations
@@ -26,18 +26,17 @@ import aehrl_core as ae
 
 
 def overrun(result, deadline: float) -> tuple[float, float]:
-    """Seconds the plan's work (classifications, robots leaving their last POI) runs past ``deadline`` (0 if
-    none), and its share of POIs classified after it."""
-    tasks = result.tasks.values()
-    work_end = max(max(t.end, t.capture_end) for t in tasks)
-    return max(0.0, work_end - deadline), float(np.mean([t.end > deadline for t in tasks]))
+    """Seconds the plan's last classification ends past ``deadline`` (0 if none does), and its share of POIs
+    classified after it."""
+    ends = [t.end for t in result.tasks.values()]
+    return max(0.0, max(ends) - deadline), float(np.mean([e > deadline for e in ends]))
 
 
-def run(planner, scenario, contexts, **kwargs) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-    """Scores, makespans, mean seconds per plan and (with a deadline) overruns and late shares of ``planner``
-    over ``contexts``."""
+def run(planner, scenario, contexts, *, deadline: float | None = None, **kwargs
+        ) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """Scores, makespans, mean seconds per plan and (with a ``deadline``) overruns and late shares of
+    ``planner`` over ``contexts``."""
     scores, makespans, seconds, late = [], [], 0.0, []
-    deadline = getattr(scenario.config, "deadline_s", None)  # a scenario plugin without deadlines has none
     for n, context in enumerate(contexts):
         start = time.perf_counter()
         plan = planner(scenario, context, seed=n, **kwargs)
@@ -77,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
     rows += [(f"local_search@{b}", plugins.get("local_search"), {"budget": b}) for b in args.budgets]
     rows += [(path, learned(path, scenario), {}) for path in args.runs]
     for name, planner, kwargs in rows:
-        scores, makespans, seconds, late = run(planner, scenario, contexts, **kwargs)
+        scores, makespans, seconds, late = run(planner, scenario, contexts, deadline=deadline, **kwargs)
         sd = scores.std(ddof=1) if len(scores) > 1 else 0.0
         cells = "" if deadline is None else \
             f" {np.mean(late[:, 0] == 0):8.2f} {late[:, 0].mean():10.0f} {late[:, 1].mean():10.3f}"
