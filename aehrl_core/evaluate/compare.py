@@ -324,7 +324,8 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
     done = {}
     for setting, data in by_setting.items():
         rows = comparison_rows(data["contenders"], seed=seed, resamples=resamples, level=level)
-        stem = out / (f"comparison-{setting}" if len(by_setting) > 1 else "comparison")
+        tail = f"-{setting}" if len(by_setting) > 1 else ""
+        stem, front = out / f"comparison{tail}", out / f"pareto{tail}.png"
         md = markdown_table(setting, rows, data["episodes"], resamples=resamples, level=level)
         stem.with_suffix(".md").write_text(md, encoding="utf-8")
         with open(stem.with_suffix(".csv"), "w", newline="", encoding="utf-8") as fh:
@@ -346,7 +347,6 @@ def compare(paths: Sequence[str | Path], out: str | Path, *, seed: int = 0, resa
                                 + [_seed_value(r["tests"].get(t, {}), c) for c in _SEED_COLUMNS for t in tests]
                                 + [_seed_value(r["tests"].get("AtRL", {}).get("std", {}), c) for c in _STD_COLUMNS])
         chart = comparison_chart(rows, stem.with_suffix(".png"), title=f"Average performance score, {setting}")
-        front = stem.with_name(stem.name.replace("comparison", "pareto")).with_suffix(".png")
         pareto({"scenario": setting, "contenders": list(data["contenders"].values())}, front,
                title=f"{setting}: score against planning time")
         done[setting] = {"rows": rows, "markdown": md, "chart": chart,

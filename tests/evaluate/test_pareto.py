@@ -75,7 +75,6 @@ def test_labels_of_two_contenders_at_the_same_place_do_not_overlap(tmp_path, mon
             assert not box_a.overlaps(box_b), (a, b)
 
 
-
 def test_compare_draws_the_pareto_of_pooled_reports_a_models_seeds_one_point_with_their_standard_error(tmp_path,
                                                                                                        monkeypatch):
     from evaluate.test_seed_stats import _per_seed, _reports
