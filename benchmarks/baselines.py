@@ -3,6 +3,7 @@
     python benchmarks/baselines.py --setting a --contexts 20
     python benchmarks/baselines.py --setting c --contexts 3 --budgets 1000
     python benchmarks/baselines.py --setting setting_a_30min --contexts 100 --budgets 2000 --runs RUN
+    python benchmarks/baselines.py --setting setting_a_30min --contexts 100 --budgets --runs RUN  # no search
 
 Contexts are the first N of the evaluation stream (seed 0), the same ones every evaluation uses;
 local search runs with seed = context index; ``--runs`` adds trained models, greedy-decoded one context at
@@ -59,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--setting", default="a", help="a, b, c or a scenario file (default: a)")
     parser.add_argument("--contexts", type=int, default=20, help="evaluation contexts (default: 20)")
-    parser.add_argument("--budgets", type=int, nargs="+", default=[1000, 8000],
-                        help="local-search budgets in simulations (default: 1000 8000)")
+    parser.add_argument("--budgets", type=int, nargs="*", default=[1000, 8000],
+                        help="local-search budgets in simulations (default: 1000 8000; none: no local search)")
     parser.add_argument("--runs", nargs="*", default=[], help="trained model folders, greedy-decoded")
     args = parser.parse_args(argv)
     scenario = ae.load_scenario(f"setting_{args.setting}" if args.setting in ("a", "b", "c") else args.setting)
