@@ -1,12 +1,14 @@
 # The reproduction of the paper's claims (issue 14), setting (c): the training seed is the unit.
 # AeHRL4, AeHRL3, AeHRL2, the ablations AtHRL4 and HRL4, and the flat AtRL, seeds [0, 1, 2], each on
-# the same budget: 20 PPO iterations x 64 contexts x 8 sampled plans = 10240 simulated plans per
+# the same budget: 20 PPO iterations x 32 contexts x 8 sampled plans = 5120 simulated plans per
 # model (no imitation warm start for any), the trainer's defaults otherwise. 18 training cells,
 # then random (the paper's RA), greedy and local_search@2000, all on the same 500 evaluation
 # contexts of seed 0. `aehrl compare` on its reports gives the seed-level tests (docs/results.md).
-# Every model starts from its own setting-(a) run of the same seed (`init`: the networks are
-# size-agnostic), so run reproduce_a first, from the same working directory: each model has then
-# trained on 51200 plans of (a) and 10240 of (c), every model alike.
+# Every model starts from scratch, every model alike. (An earlier version started each from its
+# setting-(a) run of the same seed; (a) and (c) together need about 8 h of this 2-core machine, more
+# than one session keeps its files, so (c) is sized to run alone in under two hours.) Two cells run
+# side by side, one torch thread each, simulating in their own process: the two cores, not four
+# threads on them.
 #   aehrl sweep experiments/reproduce_c.yaml --max-concurrent 2
 name: reproduce_c
 description: issue 14, setting (c), equal budgets, seeds as the unit
@@ -15,10 +17,9 @@ grid:
   scenarios: [setting_c]
   seeds: [0, 1, 2]
 iterations: 20
-trainer: {batch_contexts: 64, samples_per_context: 8, imitation: {iterations: 0}}
+trainer: {batch_contexts: 32, samples_per_context: 8, threads: 1, workers: 0, imitation: {iterations: 0}}
 evaluation:
   episodes: 500
   seed: 0
   baselines: [random, greedy, local_search@2000]
 retries: 1
-init: sweeps/reproduce_a/cells/{model}-setting_a-s{seed}/model

@@ -52,16 +52,18 @@ def test_reproduce_sweep_validates_with_equal_budgets(setting, tmp_path):
 
 
 
-@pytest.mark.parametrize("setting", ["b", "c"])
-def test_b_and_c_start_every_model_from_its_own_setting_a_run(setting, tmp_path, monkeypatch):
-    """``init`` names, for every cell of (b) and (c), the cell of reproduce_a with the same model and seed, where
-    reproduce_a run from the same working directory writes it."""
+def test_b_starts_every_model_from_its_own_setting_a_run_and_c_every_model_from_scratch(tmp_path, monkeypatch):
+    """``init`` names, for every cell of (b), the cell of reproduce_a with the same model and seed, where
+    reproduce_a run from the same working directory writes it; (c) starts every model from scratch."""
     monkeypatch.chdir(tmp_path)
     plugins = default_plugins()
+    config, base = load_sweep(EXPERIMENTS / "reproduce_c.yaml", plugins=plugins)
+    assert config.init is None
+    assert all(c.init is None for c in plan_cells(config, base=base, out=tmp_path / "c", plugins=plugins))
     a, a_base = load_sweep(EXPERIMENTS / "reproduce_a.yaml", plugins=plugins)
     a_cells = {c.id: c for c in plan_cells(a, base=a_base, out=Path(a.out or f"sweeps/{a.name}").resolve(),
                                            plugins=plugins)}
-    config, base = load_sweep(EXPERIMENTS / f"reproduce_{setting}.yaml", plugins=plugins)
+    config, base = load_sweep(EXPERIMENTS / "reproduce_b.yaml", plugins=plugins)
     train = [c for c in plan_cells(config, base=base, out=tmp_path / "out", plugins=plugins) if c.kind == "train"]
     for cell in train:
         model, _, seed = cell.id.split("-")
