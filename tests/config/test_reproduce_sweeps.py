@@ -52,14 +52,18 @@ def test_reproduce_sweep_validates_with_equal_budgets(setting, tmp_path):
 
 
 
-def test_b_starts_every_model_from_its_own_setting_a_run_and_c_every_model_from_scratch(tmp_path, monkeypatch):
-    """``init`` names, for every cell of (b), the cell of reproduce_a with the same model and seed, where
-    reproduce_a run from the same working directory writes it; (c) starts every model from scratch."""
-    monkeypatch.chdir(tmp_path)
+def test_c_starts_every_model_from_scratch(tmp_path):
     plugins = default_plugins()
     config, base = load_sweep(EXPERIMENTS / "reproduce_c.yaml", plugins=plugins)
     assert config.init is None
-    assert all(c.init is None for c in plan_cells(config, base=base, out=tmp_path / "c", plugins=plugins))
+    assert all(c.init is None for c in plan_cells(config, base=base, out=tmp_path, plugins=plugins))
+
+
+def test_b_starts_every_model_from_its_own_setting_a_run(tmp_path, monkeypatch):
+    """``init`` names, for every cell of (b), the cell of reproduce_a with the same model and seed, where
+    reproduce_a run from the same working directory writes it."""
+    monkeypatch.chdir(tmp_path)
+    plugins = default_plugins()
     a, a_base = load_sweep(EXPERIMENTS / "reproduce_a.yaml", plugins=plugins)
     a_cells = {c.id: c for c in plan_cells(a, base=a_base, out=Path(a.out or f"sweeps/{a.name}").resolve(),
                                            plugins=plugins)}
