@@ -83,6 +83,7 @@ ABLATIONS = {
     "aehrl4_context_order": {("options", n, "policy", "order"): "context" for n in range(4)},
     "aehrl4_constant_entropy": {("trainer", "entropy_final"): None},
     "aehrl4_d10": {("embedding", "d"): 10},
+    "aehrl4_paper_network": {("paper",): True},
 }
 
 
