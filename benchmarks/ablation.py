@@ -64,7 +64,8 @@ def main(argv: list[str] | None = None) -> int:
                 d = c["per_context"] - reference[seed]["per_context"]
                 diff = f"{d.mean():+.1f} ± {d.std(ddof=1) / np.sqrt(len(d)):.1f}"
             score, iteration, entropy = c["val"]
-            print(f"| {c['label']} | {seed} | {score:.1f} ({iteration}) | {entropy:.3f} "
+            shown = "—" if np.isnan(entropy) else f"{entropy:.3f}"  # one option: none has a predecessor
+            print(f"| {c['label']} | {seed} | {score:.1f} ({iteration}) | {shown} "
                   f"| {c['per_context'].mean():.1f} | {diff} | {c['makespan']:.0f} | {c['seconds']:.0f} |")
         if len(seeds) > 1:
             means = [c["per_context"].mean() for c in seeds.values()]
