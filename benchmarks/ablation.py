@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-TIMES = ("time/teacher_s", "time/rollout_s", "time/simulate_s", "time/update_s")
+from aehrl_core.evaluate.plots import TIME_PHASES
+from aehrl_core.train.checkpoint import load_history
 
 
 def cell(folder: Path) -> dict | None:
@@ -28,9 +29,8 @@ def cell(folder: Path) -> dict | None:
         return None
     contender = json.loads((folder / "evaluation.json").read_text(encoding="utf-8"))["contenders"][0]
     validations, seconds = [], 0.0
-    for line in (folder / "model" / "metrics.jsonl").read_text(encoding="utf-8").splitlines():
-        row = json.loads(line)
-        seconds += sum(row.get(key, 0.0) for key in TIMES)
+    for row in load_history(folder / "model"):
+        seconds += sum(row.get(key, 0.0) for key in TIME_PHASES)
         if "val/score_mean" in row:
             lower = [v for k, v in row.items() if k.startswith("val/attention_entropy/")][1:]
             validations.append((row["val/score_mean"], row["iteration"] + 1, np.mean(lower) if lower else np.nan))
