@@ -19,6 +19,6 @@ def aehrl_register_encoders(registry) -> None:
 
 @hookimpl
 def aehrl_register_policies(registry) -> None:
-    from aehrl_core.models.policy import GRUPolicy  # defers torch: see aehrl_register_encoders
+    from aehrl_core.models.policies.gru import GRUPolicy  # defers torch: see aehrl_register_encoders
 
     registry.add("gru", GRUPolicy)

@@ -19,7 +19,7 @@ from aehrl_core.models.encoders import mean_pool
 from aehrl_core.models.encoders.cross_attention import CrossAttentionEncoder
 from aehrl_core.models.encoders.hca import AttentionConfig, AttributeAttention, HCAEncoder
 from aehrl_core.models.encoders.pooling import PoolingEncoder
-from aehrl_core.models.policy import GRUPolicy
+from aehrl_core.models.policies.gru import GRUPolicy
 from aehrl_core.models.shapes import check
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 

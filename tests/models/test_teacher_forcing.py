@@ -102,7 +102,7 @@ def test_plan_aware_decoders_agree_in_either_walk_order_and_reuse_the_rollouts_p
 
 
 def test_with_a_deadline_a_humans_next_job_is_timed_by_its_end_against_it():
-    from aehrl_core.models.policy import HOUR, teacher_loads
+    from aehrl_core.models.policies.gru import HOUR, teacher_loads
 
     # one human (after the token) takes both POIs: jobs at 0 s for 50 s and at 100 s for 60 s
     onehot = torch.tensor([[[0.0, 1.0], [0.0, 1.0]]])

@@ -1,0 +1,1 @@
+"""Intra-option policies (SPEC 6.4): ``gru`` (the paper's pointer decoder) and ``nar`` (whole-plan, one pass)."""
