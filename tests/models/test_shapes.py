@@ -11,7 +11,8 @@ import inspect
 import pytest
 import torch
 
-from aehrl_core.models import candidates, encoders, hierarchy, policy
+from aehrl_core.models import candidates, encoders, hierarchy
+from aehrl_core.models.policies import gru as policy
 from aehrl_core.models.action_embedding import ActionEmbedding
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.embedding import RecurrentEmbedding
