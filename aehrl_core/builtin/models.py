@@ -20,5 +20,7 @@ def aehrl_register_encoders(registry) -> None:
 @hookimpl
 def aehrl_register_policies(registry) -> None:
     from aehrl_core.models.policies.gru import GRUPolicy  # defers torch: see aehrl_register_encoders
+    from aehrl_core.models.policies.nar import NARPolicy  # (defers torch)
 
     registry.add("gru", GRUPolicy)
+    registry.add("nar", NARPolicy)

@@ -27,7 +27,9 @@ Name = str
 class EmbeddingConfig(StrictModel):
     """The per-option recurrent embedding: per-attribute Linear + LeakyReLU, then an LSTM of ``d`` units."""
 
-    type: Literal["recurrent"] = "recurrent"
+    #: ``recurrent`` (the paper's: Linear + LeakyReLU, then an LSTM over the entities in context order) or
+    #: ``linear`` (Linear + LeakyReLU + Linear per entity, no order: what a whole-plan model reads, SPEC 6.7)
+    type: Literal["recurrent", "linear"] = "recurrent"
     d: int = Field(32, ge=2, le=1024,
                    description="feature width of every token (the paper's Fig. 5 uses 10)")
 
@@ -62,6 +64,12 @@ class HierarchyConfig(StrictModel):
     paper: bool = Field(False, description="the paper's network exactly: no pre-LN tokens, no A_pre in the Keys, "
                                            "no plan-state, no scaled sum in entity rows, no time-aware loads, "
                                            "context order (SPEC 8)")
+    reference: str | None = Field(None, description="a registered baseline whose plan (computed once per context) "
+                                                    "acts as an option above the first: its decisions and exact "
+                                                    "outcome enter every option's A_pre, and the decoders mark its "
+                                                    "choice (SPEC 6.7); none: today's models exactly")
+    passes: int = Field(1, ge=1, le=64, description="with a reference: decodings per plan, each against the best "
+                                                    "plan so far as its reference")
     plan_state: bool = Field(True, description="false: options with predecessors get no plan-state (SPEC 6.6): none in "
                                                "A_pre, and their loads and order use the context-only estimates a "
                                                "blind option gets (an ablation)")
@@ -84,9 +92,14 @@ class HierarchyConfig(StrictModel):
             if len(set(option.predecessors)) != len(option.predecessors):
                 raise LocatedValueError(("options", n, "predecessors"), "lists an option twice")
             names[option.name] = n
+        if self.passes > 1 and self.reference is None:
+            raise LocatedValueError(("passes",), "passes need a reference: each pass decodes against the best "
+                                                 "plan so far (add e.g. `reference: greedy`)")
         plugins: Plugins | None = (info.context or {}).get("plugins")
         if plugins is None:
             return self
+        if self.reference is not None and (problem := plugins.baselines.problem(self.reference)):
+            raise LocatedValueError(("reference",), problem)
         if problem := plugins.scenarios.problem(self.scenario):
             raise LocatedValueError(("scenario",), problem)
         fields = [f.name for f in plugins.scenarios.get(self.scenario).decision_fields]
@@ -110,7 +123,19 @@ class HierarchyConfig(StrictModel):
                                         f"use a divisor of {self.embedding.d} or set head_dim")
             resolve(option.policy, plugins.policies, ("options", n, "policy"))
             uses = getattr(encoder, "uses_predecessors", False)
-            if uses and not option.predecessors:
+            if self.reference is not None:
+                if not uses:
+                    raise LocatedValueError(("options", n, "encoder", "type"),
+                                            f"'{option.encoder.type}' cannot read the reference plan: with a "
+                                            "reference every option's encoder takes A_pre (hca)")
+                policy_cls, _ = resolve(option.policy, plugins.policies, ("options", n, "policy"))
+                if not getattr(policy_cls, "reads_reference", False):
+                    readers = [name for name in plugins.policies.names()
+                               if getattr(plugins.policies.get(name), "reads_reference", False)]
+                    raise LocatedValueError(("options", n, "policy", "type"),
+                                            f"policy '{option.policy.type}' does not mark the reference's choice; "
+                                            f"with a reference use {' or '.join(readers) or 'a policy that does'}")
+            elif uses and not option.predecessors:
                 raise LocatedValueError(("options", n, "encoder", "type"),
                                         f"'{option.encoder.type}' needs predecessors (their action embedding is its "
                                         "Value); the first option uses cross_attention")

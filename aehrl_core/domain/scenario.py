@@ -150,3 +150,22 @@ class UpperBoundHook(Protocol):
     def upper_bound(self, context: Context, compiled: CompiledContext | None = None) -> float | None:
         """The bound, or None where the scenario cannot bound this context."""
         ...
+
+
+@runtime_checkable
+class OutcomeHook(Protocol):
+    """Optional: the exact outcome of a whole plan as network inputs (SPEC 6.7), which options read beside a
+    hierarchy's reference plan. Without it a reference still enters through its decisions alone.
+
+    Outcomes come from the exact simulation (waiting included), scaled to stay O(1) when the team, the POIs and
+    the mission grow; they are inputs, never the reward.
+    """
+
+    def outcome_dims(self) -> dict[str, int]:
+        """Per entity kind, the width of the rows :meth:`outcome` returns."""
+        ...
+
+    def outcome(self, compiled: CompiledContext, choice: Choice) -> dict[str, np.ndarray]:
+        """float32 rows per entity kind, ``{"humans": (k, p_h), "robots": (i, p_r), "tasks": (j, p_t)}``, in
+        context order, of the plan ``choice`` (index arrays)."""
+        ...

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -19,7 +19,9 @@ class ContextBatch:
     """Per-entity features and task positions.
 
     Shapes: humans (B, k, h), robots (B, i, r), tasks (B, j, w), task_xy (B, j, 2) in area units;
-    plan_inputs[name] (B, ...): what the scenario's plan-state hook reads (empty without one).
+    plan_inputs[name] (B, ...): what the scenario's plan-state hook reads (empty without one);
+    reference[field] (B, j) long: a reference plan's decisions (SPEC 6.7; empty without one);
+    outcome[a] (B, n_a, p_a): that plan's exact outcome (empty without a reference or an outcome hook).
     """
 
     humans: torch.Tensor
@@ -27,6 +29,8 @@ class ContextBatch:
     tasks: torch.Tensor
     task_xy: torch.Tensor
     plan_inputs: dict[str, torch.Tensor] = field(default_factory=dict)
+    reference: dict[str, torch.Tensor] = field(default_factory=dict)
+    outcome: dict[str, torch.Tensor] = field(default_factory=dict)
 
     @property
     def size(self) -> int:
@@ -41,7 +45,7 @@ class ContextBatch:
 
     def _map(self, fn) -> ContextBatch:
         return ContextBatch(*(fn(t) for t in (self.humans, self.robots, self.tasks, self.task_xy)),
-                            {k: fn(v) for k, v in self.plan_inputs.items()})
+                            *({k: fn(v) for k, v in d.items()} for d in (self.plan_inputs, self.reference, self.outcome)))
 
     def index(self, rows: torch.Tensor | slice) -> ContextBatch:
         return self._map(lambda t: t[rows])
@@ -57,7 +61,16 @@ class ContextBatch:
     def cat(cls, batches: Sequence[ContextBatch]) -> ContextBatch:
         """One batch of the contexts of ``batches``, in order."""
         return cls(*(torch.cat([getattr(b, a) for b in batches]) for a in (*ATTRIBUTES, "task_xy")),
-                   {k: torch.cat([b.plan_inputs[k] for b in batches]) for k in batches[0].plan_inputs})
+                   *({k: torch.cat([getattr(b, d)[k] for b in batches]) for k in getattr(batches[0], d)}
+                     for d in ("plan_inputs", "reference", "outcome")))
+
+    def with_reference(self, choices: list[dict[str, np.ndarray]],
+                       outcomes: list[dict[str, np.ndarray]] | None = None) -> ContextBatch:
+        """This batch with a reference plan per context (index arrays) and, where given, its outcome rows."""
+        reference = {f: torch.as_tensor(np.stack([np.asarray(c[f]) for c in choices]), dtype=torch.long)
+                     for f in choices[0]}
+        outcome = {a: torch.from_numpy(np.stack([o[a] for o in outcomes])) for a in outcomes[0]} if outcomes else {}
+        return replace(self, reference=reference, outcome=outcome)
 
     @classmethod
     def from_contexts(cls, scenario: Scenario, contexts: Sequence[Context]) -> ContextBatch:

@@ -28,3 +28,27 @@ class RecurrentEmbedding(nn.Module):
             tokens, _ = self.lstm[a](self.act(self.linear[a](feats)))
             out[a] = check(tokens, b, n, self.d, name=f"x_{a}")
         return out
+
+
+class LinearEmbedding(nn.Module):
+    """``embedding: {type: linear}``: per attribute Linear + LeakyReLU + Linear, each entity on its own.
+
+    No recurrence over the entities, so no order among them: renaming or reordering a team reorders the
+    tokens and nothing else (what a whole-plan model reads, SPEC 6.7). Same shapes as :class:`RecurrentEmbedding`.
+    """
+
+    def __init__(self, dims: dict[str, int], d: int) -> None:
+        super().__init__()
+        self.d = d
+        self.mlp = nn.ModuleDict({a: nn.Sequential(nn.Linear(dims[a], d), nn.LeakyReLU(0.01), nn.Linear(d, d))
+                                  for a in ATTRIBUTES})
+
+    def forward(self, batch: ContextBatch) -> dict[str, torch.Tensor]:
+        out = {}
+        for a in ATTRIBUTES:
+            feats = batch.attribute(a)
+            out[a] = check(self.mlp[a](feats), feats.shape[0], feats.shape[1], self.d, name=f"x_{a}")
+        return out
+
+
+EMBEDDINGS = {"recurrent": RecurrentEmbedding, "linear": LinearEmbedding}

@@ -25,10 +25,12 @@ from aehrl_core.config.hierarchy import HierarchyConfig
 from aehrl_core.config.parts import resolve
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.domain.scenario import PlanStateHook, Scenario
+from aehrl_core.domain.scenario import OutcomeHook, PlanStateHook, Scenario
 from aehrl_core.models.action_embedding import ActionEmbedding
 from aehrl_core.models.batch import ContextBatch
-from aehrl_core.models.embedding import RecurrentEmbedding
+from aehrl_core.models.embedding import EMBEDDINGS
+from aehrl_core.models.encoders import EncoderOut
+from aehrl_core.models.reference import OutcomeRows, Reference, reference_for
 from aehrl_core.models.plan_state import PlanState
 from aehrl_core.models.shapes import check
 from aehrl_core.plugins import Plugins
@@ -51,13 +53,18 @@ class Option(nn.Module):
     """One option: embedding -> (A_pre) -> encoder -> intra-option policy, plus its value head."""
 
     def __init__(self, name, fields, predecessor_fields, embedding, encoder, policy, d: int, *,
-                 plan_dims: dict[str, int] | None, paper: bool) -> None:
+                 plan_dims: dict[str, int] | None, paper: bool, reference_fields=None,
+                 outcome_dims: dict[str, int] | None = None) -> None:
         super().__init__()
         self.name, self.fields, self.predecessor_fields = name, fields, predecessor_fields
         self.embedding, self.encoder, self.policy = embedding, encoder, policy
         self.action = ActionEmbedding(predecessor_fields, d, plan_dims=plan_dims, paper=paper) \
             if predecessor_fields else None
+        #: the reference plan as the option above the first (SPEC 6.7): its decisions and outcome, in A_pre
+        self.reference = ActionEmbedding(reference_fields, d, plan_dims=outcome_dims) if reference_fields else None
         self.sees_plan = self.action is not None and bool(plan_dims)
+        self.reads_plan = getattr(policy, "reads_plan", True)
+        self.shares_repeats = getattr(policy, "shares_repeats", False)
         self.value = nn.Sequential(nn.Linear(d, d), nn.Tanh(), nn.Linear(d, 1))
 
 
@@ -73,6 +80,10 @@ class HierarchicalPolicy(nn.Module):
         dims = scenario.feature_dims()
         self.plan_hook = scenario.plan_state if isinstance(scenario, PlanStateHook) and not config.paper else None
         plan_dims = scenario.plan_state_dims() if self.plan_hook is not None else None
+        self.reference = config.reference
+        reference_fields = list(scenario.decision_fields) if config.reference else None
+        outcome_dims = scenario.outcome_dims() if config.reference and isinstance(scenario, OutcomeHook) else None
+        embedding = EMBEDDINGS[config.embedding.type]
         options, owner = [], {}
         for n, opt in enumerate(config.options):
             enc_cls, enc_cfg = resolve(opt.encoder, plugins.encoders, ("options", n, "encoder"))
@@ -82,9 +93,9 @@ class HierarchicalPolicy(nn.Module):
                     _paper(pol_cfg, time_loads=False, order="context")
             fields = [by_name[f] for f in opt.fields]
             preds = [by_name[f] for p in opt.predecessors for f in config.options[owner[p]].fields]
-            options.append(Option(opt.name, fields, preds, RecurrentEmbedding(dims, d), enc_cls(d, enc_cfg),
+            options.append(Option(opt.name, fields, preds, embedding(dims, d), enc_cls(d, enc_cfg),
                                   pol_cls(d, fields, pol_cfg), d, plan_dims=plan_dims if config.plan_state else None,
-                                  paper=config.paper))
+                                  paper=config.paper, reference_fields=reference_fields, outcome_dims=outcome_dims))
             owner[opt.name] = n
         self.options = nn.ModuleList(options)
 
@@ -99,38 +110,75 @@ class HierarchicalPolicy(nn.Module):
         with torch.no_grad():
             return self.plan_hook(batch.plan_inputs, dict(decisions), previous)
 
-    def forward(self, batch: ContextBatch, actions: dict[str, torch.Tensor] | None = None, *,
+    def forward(self, batch: ContextBatch, actions: dict[str, torch.Tensor] | None = None, *, repeat: int = 1,
                 greedy: bool = False, generator: torch.Generator | None = None,
                 return_attention: bool = False, plans: list[PlanState | None] | None = None) -> PolicyOut:
-        """Decode (or, given ``actions``, score) a batch; ``plans`` are a rollout's plan-states, reused."""
+        """Decode (or, given ``actions``, score) a batch; ``plans`` are a rollout's plan-states, reused.
+
+        ``repeat``: every context ``repeat`` times in a row (``b0 b0 b1 b1 ...``, as ``batch.repeat``) for several
+        plans per context; an option that sees no earlier decision encodes each context once for all of them.
+        """
         decisions: dict[str, torch.Tensor] = {}
         logps, ents, values, attention, seen = [], [], [], {}, []
+        if self.reference and not batch.reference:
+            raise ValueError(f"{self.config.name} plans against a reference plan ({self.reference}): build its batch "
+                             "with policy.batch(contexts)")
+        full = batch.repeat(repeat) if repeat > 1 else batch
         blind = last = None
         for n, option in enumerate(self.options):
-            x = option.embedding(batch)
+            shared = repeat > 1 and option.action is None  # its tokens depend on the context alone
+            own = batch if shared else full
+            x = option.embedding(own)
             if plans is not None:
                 plan = plans[n]
             elif option.sees_plan:
-                plan = last = self._plan_state(batch, decisions, last)
+                plan = last = self._plan_state(full, decisions, last)
+            elif not option.reads_plan:
+                plan = None
             else:  # what the context alone implies, the same for every blind option
-                blind = blind if blind is not None else self._plan_state(batch, {})
+                blind = blind if blind is not None else self._plan_state(full, {})
                 plan = blind
             seen.append(plan)
             a_pre = None
             if option.action is not None:
                 a_pre = option.action(x, {f.name: decisions[f.name] for f in option.predecessor_fields},
                                       plan if option.sees_plan else None)
+            if option.reference is not None:
+                ref = option.reference(x, own.reference, OutcomeRows(**own.outcome) if own.outcome else None)
+                a_pre = ref if a_pre is None else a_pre + ref
             enc = option.encoder(x, a_pre, return_attention=return_attention)
             given = {f.name: actions[f.name] for f in option.fields} if actions is not None else None
-            out = option.policy(enc.c, enc.c_w, batch.task_xy, given, plan=plan, greedy=greedy, generator=generator)
+            if shared and option.shares_repeats:  # one distribution per context (a non-autoregressive policy)
+                out = option.policy(enc.c, enc.c_w, own.task_xy, given, plan=plan, greedy=greedy, generator=generator,
+                                    reference=own.reference, repeat=repeat)
+            if shared:
+                enc = EncoderOut({a: t.repeat_interleave(repeat, 0) for a, t in enc.c.items()},
+                                 enc.c_w.repeat_interleave(repeat, 0),
+                                 {a: t.repeat_interleave(repeat, 0) for a, t in enc.attention.items()}
+                                 if enc.attention is not None else None)
+            if not (shared and option.shares_repeats):
+                extra = {"reference": full.reference} if self.reference else {}
+                out = option.policy(enc.c, enc.c_w, full.task_xy, given, plan=plan, greedy=greedy,
+                                    generator=generator, **extra)
             decisions.update(out.actions)
             logps.append(out.logp)
             ents.append(out.entropy)
-            values.append(check(option.value(enc.c_w).squeeze(-1), batch.size, name=f"value[{option.name}]"))
+            values.append(check(option.value(enc.c_w).squeeze(-1), full.size, name=f"value[{option.name}]"))
             if return_attention and enc.attention is not None:
                 attention[option.name] = enc.attention
         return PolicyOut(decisions, logps, ents, torch.stack(values, dim=1), attention if return_attention else None,
                          seen)
+
+    def batch(self, contexts: Sequence[Context], references: Sequence[Reference] | None = None) -> ContextBatch:
+        """The batch this policy decodes ``contexts`` from: with a reference, each context's ``references``
+        entry (computed here from the hierarchy's baseline where not given)."""
+        batch = ContextBatch.from_contexts(self.scenario, contexts)
+        if not self.reference:
+            return batch
+        if references is None:
+            references = [reference_for(self.scenario, c, self.reference) for c in contexts]
+        outcomes = [r.outcome for r in references] if references[0].outcome is not None else None
+        return batch.with_reference([r.choice for r in references], outcomes)
 
     def plans(self, contexts: Sequence[Context], actions: dict[str, torch.Tensor]) -> list[Plan]:
         """Plans in the SPEC format for the decoded ``actions``."""

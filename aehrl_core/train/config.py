@@ -38,6 +38,9 @@ class PPOConfig(StrictModel):
     iterations: int = Field(120, ge=1, le=10_000_000)  #: PPO iterations (one batch of rollouts each)
     batch_contexts: int = Field(64, ge=1, le=65536)  #: training contexts per iteration
     samples_per_context: int = Field(8, ge=1, le=1024)  #: plans sampled per context (N)
+    #: training contexts cycle over the first N of the training stream (None: a fresh batch every iteration);
+    #: with a hierarchy's reference each is planned by the reference once and kept
+    context_pool: int | None = Field(None, ge=1, le=10_000_000)
     baseline: Literal["value", "shared"] = "shared"  #: per-option value heads (paper) or the mean of the N plans
     reward: Literal["normalised", "expected", "sampled"] = "normalised"
     epochs: int = Field(2, ge=1, le=100)

@@ -21,6 +21,7 @@ from aehrl_core.config.scenario import rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import IndexedPlan
 from aehrl_core.domain.scenario import CompiledContext, Scenario
+from aehrl_core.models.reference import Reference, reference_for
 from aehrl_core.plugins import default_plugins
 
 #: ``(split, seed, index)`` names a context of a stream
@@ -92,6 +93,18 @@ def _work(jobs: Sequence[Job]) -> list[list[Scored]]:
     return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
 
 
+def _references(scenario: Scenario, cache: dict, items: Sequence[tuple[ContextKey, str]]) -> list[Reference]:
+    out = []
+    for key, name in items:
+        context, compiled = _compiled(scenario, cache, key)
+        out.append(reference_for(scenario, context, name, compiled))
+    return out
+
+
+def _reference_work(items: Sequence[tuple[ContextKey, str]]) -> list[Reference]:
+    return _references(_WORKER["scenario"], _WORKER["cache"], items)
+
+
 def worker_scenario() -> Scenario:
     """The scenario of this simulator worker (for work other than scoring, e.g. a teacher's plans)."""
     return _WORKER["scenario"]
@@ -111,6 +124,11 @@ class Scorer:
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
         return self.map(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+
+    def references(self, keys: Sequence[ContextKey], name: str) -> list[Reference]:
+        """The baseline ``name``'s plan and its outcome for each context (SPEC 6.7), in the workers."""
+        items = [(k, name) for k in keys]
+        return self.map(_reference_work, items, local=lambda chunk: _references(self.scenario, self.cache, chunk))
 
     def map(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> list:
         """``work`` over ``items`` split among the workers (one result per item, in order); ``local``

@@ -29,6 +29,9 @@ from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 from aehrl_core.train.rollout import Job, Scorer
 
 
+REFERENCE_CACHE = 20_000  #: reference plans kept per trainer (a pool's are computed once)
+
+
 def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
     """Mean entropy of an option's attention rows as a fraction of ``log F`` (1: uniform, 0: one token).
     Shapes: maps[attribute] (B, H, n_a, F)."""
@@ -62,13 +65,38 @@ class PPOTrainer:
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=config.lr)
         self.iterations_done = 0
         self._validation: ContextBatch | None = None
+        self._references: dict = {}  #: per context key, the hierarchy's reference plan (SPEC 6.7)
+        self._rows: dict = {}  #: per context key of a pool, its row of the batch
         self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
     def _contexts(self, it: int) -> tuple[list, list]:
-        b = self.config.batch_contexts
-        keys = [("train", self.seed, it * b + n) for n in range(b)]
+        b, pool = self.config.batch_contexts, self.config.context_pool
+        keys = [("train", self.seed, (it * b + n) % pool if pool else it * b + n) for n in range(b)]
         return keys, [self.scenario.context(*k) for k in keys]
+
+    def batch(self, keys, contexts) -> ContextBatch:
+        """The policy's batch for these contexts; a reference plan's are computed once per context, in the workers."""
+        if self.config.context_pool:  # a pool's contexts become tensors once
+            missing = [(k, c) for k, c in zip(keys, contexts) if k not in self._rows]
+            if missing:
+                if len(self._rows) + len(missing) > REFERENCE_CACHE:
+                    self._rows.clear()
+                fresh = self._fresh_batch([k for k, _ in missing], [c for _, c in missing])
+                self._rows.update((k, fresh.index(slice(n, n + 1))) for n, (k, _) in enumerate(missing))
+            return ContextBatch.cat([self._rows[k] for k in keys])
+        return self._fresh_batch(keys, contexts)
+
+    def _fresh_batch(self, keys, contexts) -> ContextBatch:
+        name = self.policy.reference
+        if not name:
+            return ContextBatch.from_contexts(self.scenario, contexts)
+        missing = [k for k in dict.fromkeys(keys) if k not in self._references]
+        if missing:
+            if len(self._references) + len(missing) > REFERENCE_CACHE:
+                self._references.clear()
+            self._references.update(zip(missing, self.scorer.references(missing, name)))
+        return self.policy.batch(contexts, [self._references[k] for k in keys])
 
     def _rewards(self, keys, choices, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(reward, expected-or-sampled score, makespan) per plan."""
@@ -93,10 +121,11 @@ class PPOTrainer:
             self.iterations_done += 1
             return {**m, "lr": self.optimizer.param_groups[0]["lr"], "entropy_coef": self.entropy_coef()}
         n = cfg.samples_per_context
-        batch = ContextBatch.from_contexts(self.scenario, contexts).repeat(n).to(self.device)
+        unique = self.batch(keys, contexts).to(self.device)
+        batch = unique.repeat(n)
         policy.eval()
         with torch.no_grad():
-            roll = policy(batch, generator=self.generator)
+            roll = policy(unique, repeat=n, generator=self.generator)
         t1 = time.perf_counter()
         reward, score, makespan = self._rewards(keys, policy.choices(roll.actions), n)
         t2 = time.perf_counter()
@@ -108,7 +137,7 @@ class PPOTrainer:
             adv = value_advantages(rewards, roll.values)
         if cfg.normalise_advantages:
             adv = torch.stack([normalise(adv[:, o]) for o in range(n_opt)], dim=1)
-        stats = self._update(batch, roll, adv.contiguous(), rewards)
+        stats = self._update(batch, roll, adv.contiguous(), rewards, whole=(unique, n))
         t3 = time.perf_counter()
         self.iterations_done += 1
         m = {
@@ -120,13 +149,20 @@ class PPOTrainer:
             "throughput/contexts_per_s": cfg.batch_contexts / (t3 - t0),
             "throughput/plans_per_s": len(reward) / (t3 - t0),
         }
+        if policy.reference:
+            m.update(self._against_reference(keys, score))
         for o, option in enumerate(policy.options):
             m[f"options/{option.name}/entropy"] = float(roll.entropy[o].mean())
         m.update(stats)
         return m
 
-    def _update(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor) -> dict[str, float]:
-        """``epochs`` shuffled passes of minibatch steps (an epoch past ``target_kl`` ends them); mean losses."""
+    def _update(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor,
+                whole: tuple[ContextBatch, int] | None = None) -> dict[str, float]:
+        """``epochs`` shuffled passes of minibatch steps (an epoch past ``target_kl`` ends them); mean losses.
+
+        A minibatch as large as the batch is one step per epoch over every plan in order: ``whole`` (the batch's
+        contexts and plans per context) then lets the options that see no earlier decision encode each context once.
+        """
         cfg = self.config
         self.policy.train()
         sums = dict.fromkeys(("losses/policy", "losses/value", "losses/entropy", "train/kl", "train/clipfrac",
@@ -134,9 +170,13 @@ class PPOTrainer:
         steps = 0
         for _ in range(cfg.epochs):
             order = torch.as_tensor(self.shuffle.permutation(batch.size), device=self.device)
+            one_step = whole is not None and cfg.minibatch >= batch.size
+            if one_step:
+                order = torch.arange(batch.size, device=self.device)
             kls = []
             for start in range(0, batch.size, cfg.minibatch):
-                stats = self._minibatch_step(batch, roll, adv, rewards, order[start:start + cfg.minibatch])
+                stats = self._minibatch_step(batch, roll, adv, rewards, order[start:start + cfg.minibatch],
+                                             whole if one_step else None)
                 for key, value in stats.items():
                     sums[key] += value
                 kls.append(stats["train/kl"])
@@ -149,11 +189,11 @@ class PPOTrainer:
         return out
 
     def _minibatch_step(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor,
-                        idx: torch.Tensor) -> dict[str, float]:
+                        idx: torch.Tensor, whole: tuple[ContextBatch, int] | None = None) -> dict[str, float]:
         """One gradient step on the plans ``idx``: its policy and value losses, its entropy, KL and clip fraction
         per option, and its times."""
         f0 = time.perf_counter()
-        pol, ent, vloss, clipfrac, kl = self._losses(batch, roll, adv, rewards, idx)
+        pol, ent, vloss, clipfrac, kl = self._losses(batch, roll, adv, rewards, idx, whole)
         loss = pol - self.entropy_coef() * ent + self.config.value_coef * vloss
         f1 = time.perf_counter()
         self.gradient_step(loss)
@@ -170,12 +210,16 @@ class PPOTrainer:
         torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.config.max_grad_norm)
         self.optimizer.step()
 
-    def _losses(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor, idx: torch.Tensor):
+    def _losses(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor, idx: torch.Tensor,
+                whole: tuple[ContextBatch, int] | None = None):
         """The plans ``idx`` re-scored: ``(policy loss, entropy, value loss)`` summed over the options (tensors),
         and their clip fractions and KLs summed (floats)."""
         cfg, policy = self.config, self.policy
         plans = [None if p is None else p.index(idx) for p in roll.plans] if roll.plans else None
-        new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
+        if whole is not None:  # every plan, in order: each context encoded once where an option allows
+            new = policy(whole[0], roll.actions, repeat=whole[1], plans=roll.plans)
+        else:
+            new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
         pol = ent = 0.0
         clipfrac = kl = 0.0
         for o in range(len(policy.options)):
@@ -203,7 +247,7 @@ class PPOTrainer:
         """Greedy plans on the fixed validation contexts ``("validation", seed, 0..V-1)``."""
         keys = [("validation", self.seed, n) for n in range(self.config.validation_contexts)]
         contexts = [self.scenario.context(*k) for k in keys]
-        batch = ContextBatch.from_contexts(self.scenario, contexts).to(self.device)
+        batch = self.batch(keys, contexts).to(self.device)
         self.policy.eval()
         with torch.no_grad():
             out = self.policy(batch, greedy=True, return_attention=True)
@@ -215,7 +259,17 @@ class PPOTrainer:
                    "val/makespan_mean": float(np.mean([r.makespan for r in scored]))}
         for option, maps in (out.attention or {}).items():
             metrics[f"val/attention_entropy/{option}"] = attention_entropy(maps)
+        if self.policy.reference:
+            metrics.update({k.replace("train/", "val/"): v for k, v in self._against_reference(keys, score).items()})
         return metrics
+
+    def _against_reference(self, keys, score: np.ndarray) -> dict[str, float]:
+        """The reference plans' mean score on these contexts, and the plans' mean ratio to it (SPEC 6.7)."""
+        ref = np.array([self._references[k].score for k in keys])
+        per = len(score) // len(keys)
+        return {"train/reference_score_mean": float(ref.mean()),
+                "train/vs_reference": float(score.mean() / ref.mean()),
+                "train/changed_vs_reference": float(np.mean(score.reshape(-1, per).mean(1) != ref))}
 
     # -- state ------------------------------------------------------------------------------
     def state_dict(self) -> dict:

@@ -42,6 +42,9 @@ class AttentionConfig(StrictModel):
     pre_norm: bool = True  #: LayerNorm on the tokens before the Q/K/V projections
     tied_init: float | None = Field(None, gt=0, le=100)  #: W_K starts as W_Q, both orthogonal x this (None: default)
     action_keys: bool = True  #: A_pre enters the Keys too (HCA only)
+    #: blocks stacked per attribute: layer ``l + 1`` reads layer ``l``'s tokens, every layer the same ``A_pre``
+    #: (a whole-plan model attends twice, SPEC 6.7); the attention returned is the last layer's
+    layers: int = Field(1, ge=1, le=8)
 
 
 class AttributeAttention(nn.Module):
@@ -116,11 +119,16 @@ class HCAEncoder(nn.Module):
         config = config or AttentionConfig()
         self.blocks = nn.ModuleDict({a: AttributeAttention(d, config, action_value=self.action_value)
                                      for a in ATTRIBUTES})
+        self.more = nn.ModuleList([nn.ModuleDict({a: AttributeAttention(d, config, action_value=self.action_value)
+                                                  for a in ATTRIBUTES}) for _ in range(config.layers - 1)])
 
     def forward(self, x: dict[str, torch.Tensor], a_pre: torch.Tensor | None = None, *,
                 return_attention: bool = False) -> EncoderOut:
-        x_f = torch.cat([x[a] for a in ATTRIBUTES], dim=1)
-        c, attention = {}, {}
-        for a in ATTRIBUTES:
-            c[a], attention[a] = self.blocks[a](x[a], x_f, a_pre)
+        c, attention = x, {}
+        for blocks in [self.blocks, *self.more]:
+            x_f = torch.cat([c[a] for a in ATTRIBUTES], dim=1)
+            out = {}
+            for a in ATTRIBUTES:
+                out[a], attention[a] = blocks[a](c[a], x_f, a_pre)
+            c = out
         return EncoderOut(c=c, c_w=mean_pool(c), attention=attention if return_attention else None)

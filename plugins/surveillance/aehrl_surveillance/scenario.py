@@ -148,6 +148,18 @@ class SurveillanceScenario:
 
         return plan_state(inputs, decisions, self.config.deadline_s, previous)
 
+    # -- outcome (SPEC 6.7) -------------------------------------------------------------------
+    def outcome_dims(self) -> dict[str, int]:
+        from aehrl_surveillance.outcome import DIMS
+
+        return dict(DIMS)
+
+    def outcome(self, compiled: CompiledContext, choice: dict[str, Sequence[int]]) -> dict[str, np.ndarray]:
+        """The exact simulation's records of the whole plan ``choice``, scaled (``aehrl_surveillance.outcome``)."""
+        from aehrl_surveillance.outcome import outcome
+
+        return outcome(self, compiled, choice)
+
     # -- plans ----------------------------------------------------------------------------
     def check(self, plan: Plan, context: Context, doc=None) -> IndexedPlan:
         return check_plan(plan, context, self.decision_fields, doc)
