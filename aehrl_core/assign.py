@@ -130,6 +130,21 @@ def map_back(scenario: Scenario, choice: dict[str, np.ndarray], transform: Trans
     return out
 
 
+def map_forward(scenario: Scenario, choice: dict[str, np.ndarray], transform: Transform) -> dict[str, np.ndarray]:
+    """A plan (index arrays) for the original context, as the same plan on the copy ``transform`` makes: the
+    inverse of :func:`map_back`."""
+    if transform.order is None:
+        return {f: np.asarray(a).copy() for f, a in choice.items()}
+    order = transform.order
+    out = {}
+    for field in scenario.decision_fields:
+        values = np.asarray(choice[field.name])[order["tasks"]]
+        shift = field.offset
+        position = np.argsort(order[field.candidates])  # original entity -> its place in the copy
+        out[field.name] = np.where(values < shift, values, position[np.maximum(values - shift, 0)] + shift)
+    return out
+
+
 def _count(name: str, value: Any, least: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
         kind = "a non-negative integer" if least == 0 else f"at least {least}"
@@ -152,18 +167,27 @@ class TrainedPolicy:
                  symmetries: bool = True) -> list[dict[str, np.ndarray]]:
         """Per context, the best candidate (index arrays) of ``augment`` copies x ``samples`` plans.
 
-        Two batched forward passes over every copy of every context: one greedy, one sampling
-        ``samples - 1`` plans per copy. Ties go to the earliest candidate: the identity's greedy plan.
+        One batched forward pass over every copy of every context: the greedy plan of each copy, then
+        ``samples - 1`` sampled ones per copy (a policy without mixed rows decodes them in a second pass;
+        the samples are the same). Ties go to the earliest candidate: the identity's greedy plan.
         """
         plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
         copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
         batch = ContextBatch.from_contexts(self.scenario, copies)
+        mixed = samples > 1 and all(getattr(o.policy, "mixed_greedy", False) for o in self.policy.options)
         with torch.no_grad():
-            greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
-            drawn: list[dict[str, np.ndarray]] = []
-            if samples > 1:
-                gen = torch.Generator().manual_seed(seed)
-                drawn = self.policy.choices(self.policy(batch.repeat(samples - 1), generator=gen).actions)
+            if mixed:  # greedy rows first, then the draws: ``greedy`` as a (B,) mask
+                both = ContextBatch.cat([batch, batch.repeat(samples - 1)])
+                rows = torch.arange(both.size) < batch.size
+                out = self.policy.choices(self.policy(both, greedy=rows, generator=torch.Generator().manual_seed(seed))
+                                          .actions)
+                greedy, drawn = out[:batch.size], out[batch.size:]
+            else:
+                greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
+                drawn: list[dict[str, np.ndarray]] = []
+                if samples > 1:
+                    gen = torch.Generator().manual_seed(seed)
+                    drawn = self.policy.choices(self.policy(batch.repeat(samples - 1), generator=gen).actions)
         if samples <= 1 and augment <= 1:
             return greedy
         best = []
@@ -178,6 +202,52 @@ class TrainedPolicy:
             best.append(options[int(np.argmax(scores))])
         return best
 
+    def _passes(self, contexts: Sequence[Context], samples: int, seed: int, augment: int, symmetries: bool,
+                passes: int, best: bool) -> list[dict[str, np.ndarray]]:
+        """A reference model's plans (SPEC 6.7): ``passes`` decodings, each against the best plan so far.
+
+        Pass 1 decodes against the hierarchy's reference (its baseline's plan); each pass decodes every copy
+        greedily and ``samples - 1`` times sampled, as one batch per kind, and keeps its best plan if it beats the
+        best so far, which becomes the next pass's reference. The result is a decoded plan, never the reference,
+        unless ``best`` also lets the reference win (``+best``: then it is never worse than the reference).
+        ``self.trace`` keeps, per context, the reference's score and the best score after each pass.
+        """
+        from aehrl_core.models.reference import describe, reference_for
+
+        name = self.policy.reference
+        compiled = [self.scenario.compile(c) for c in contexts]
+        refs = [reference_for(self.scenario, c, name, k) for c, k in zip(contexts, compiled)]
+        plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
+        copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
+        kept: list[dict[str, np.ndarray] | None] = [None] * len(contexts)
+        scores = [-math.inf] * len(contexts)
+        current = [r.choice for r in refs]
+        self.trace = [[r.score] for r in refs]
+        gen = torch.Generator().manual_seed(seed)
+        for _ in range(passes):
+            references = [describe(self.scenario, copy, map_forward(self.scenario, current[n // augment], t))
+                          for n, (copy, t) in enumerate(zip(copies, [t for ts in plans for t in ts]))]
+            batch = self.policy.batch(copies, references)
+            with torch.no_grad():
+                greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
+                drawn = self.policy.choices(self.policy(batch, repeat=samples - 1, generator=gen).actions) \
+                    if samples > 1 else []
+            for n, ts in enumerate(plans):
+                for c, t in enumerate(ts):
+                    row = n * augment + c
+                    for ch in [greedy[row]] + drawn[row * (samples - 1):(row + 1) * (samples - 1)]:
+                        back = map_back(self.scenario, ch, t)
+                        score = self.scenario.expected(compiled[n], back)[0]
+                        if score > scores[n]:
+                            kept[n], scores[n] = back, score
+                current[n] = kept[n]
+                self.trace[n].append(scores[n])
+        if best:
+            for n, r in enumerate(refs):
+                if r.score > scores[n]:
+                    kept[n] = r.choice
+        return kept
+
     def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
         try:
             search = self.scenario.plugins.baselines.get("local_search")
@@ -187,36 +257,47 @@ class TrainedPolicy:
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
     def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
-                    polish: int = 0, symmetries: bool = True) -> list[Plan]:
+                    polish: int = 0, symmetries: bool = True, passes: int | None = None,
+                    best: bool = False) -> list[Plan]:
         """Plans for several contexts of one team size, decoded as one batch (see :meth:`assign`).
 
-        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples`` or ``augment`` below 1, a
-        negative ``polish`` or ``seed``, or symmetries a context does not allow.
+        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples``, ``augment`` or ``passes`` below 1, a
+        negative ``polish`` or ``seed``, symmetries a context does not allow, or passes and ``best`` for a model
+        without a reference.
         """
         samples = _count("samples", samples, 1)
         augment = _count("augment", augment, 1)
         polish = _count("polish", polish, 0)
         seed = _count("seed", seed, 0)
         contexts = list(contexts)
-        choices = self._choices(contexts, samples, seed, augment, symmetries)
+        if self.policy.reference:
+            passes = _count("passes", self.policy.config.passes if passes is None else passes, 1)
+            choices = self._passes(contexts, samples, seed, augment, symmetries, passes, best)
+        elif passes not in (None, 1) or best:
+            raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
+                                "`reference:` (SPEC 6.7)")
+        else:
+            choices = self._choices(contexts, samples, seed, augment, symmetries)
         if polish:
             return [self._polish(c, ch, polish, seed) for c, ch in zip(contexts, choices)]
         return [self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)]
 
     def assign(self, context: Any, *, samples: int = 1, seed: int = 0, augment: int = 1, polish: int = 0,
-               symmetries: bool = True) -> Plan:
+               symmetries: bool = True, passes: int | None = None, best: bool = False) -> Plan:
         """The plan for one context (path, dict or model); greedy decoding unless asked for more.
 
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
+        A model with a reference plan (SPEC 6.7) decodes ``passes`` times (default: its hierarchy's), each pass
+        against the best plan so far; ``best`` also keeps the reference where it scores more.
         """
         return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
-                                augment=augment, polish=polish, symmetries=symmetries)[0]
+                                augment=augment, polish=polish, symmetries=symmetries, passes=passes, best=best)[0]
 
     def attention(self, context: Context) -> dict[str, dict[str, torch.Tensor]]:
         """Greedy decoding's attention weights: ``{option: {attribute: (H, n_a, F)}}``."""
-        batch = ContextBatch.from_contexts(self.scenario, [context])
+        batch = self.policy.batch([context])
         with torch.no_grad():
             out = self.policy(batch, greedy=True, return_attention=True)
         return {o: {a: w[0] for a, w in att.items()} for o, att in (out.attention or {}).items()}
@@ -248,15 +329,17 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
 
 
 class ContenderName(NamedTuple):
-    """A learned contender's settings, parsed from ``RUN[+augK][+samplesN][+polishCALLS]``."""
+    """A learned contender's settings, parsed from ``RUN[+augK][+samplesN][+polishCALLS][+passesK][+best]``."""
 
     run: str
     augment: int = 1
     samples: int = 1
     polish: int = 0
+    passes: int | None = None  #: None: the hierarchy's own
+    best: bool = False
 
 
-_SUFFIX = re.compile(r"(aug|samples|polish)(\d+)")
+_SUFFIX = re.compile(r"(aug|samples|polish|passes)(\d+)|(best)")
 
 
 def parse_contender(name: str) -> ContenderName:
@@ -264,7 +347,8 @@ def parse_contender(name: str) -> ContenderName:
 
     Suffixes follow the run path's last component, each at most once, in any order: ``augK``
     (copies, K >= 1), ``samplesN`` (plans per copy, N >= 1), ``polishCALLS`` (local-search
-    simulations, >= 0). Raises :class:`ArgumentError` with one line for anything else.
+    simulations, >= 0), ``passesK`` (a reference model's decodings, K >= 1) and ``best`` (a reference model
+    keeps its reference where that scores more). Raises :class:`ArgumentError` with one line for anything else.
     """
     head, sep, last = str(name).rpartition("/")
     run, *suffixes = last.split("+")
@@ -275,11 +359,12 @@ def parse_contender(name: str) -> ContenderName:
         match = _SUFFIX.fullmatch(suffix)
         if match is None:
             raise ArgumentError(f"contender {name!r}: unknown setting '+{suffix}' "
-                                "(known: +augK, +samplesN, +polishCALLS with whole numbers)")
-        key, value = match.group(1), int(match.group(2))
+                                "(known: +augK, +samplesN, +polishCALLS, +passesK with whole numbers, and +best)")
+        key, value = (match.group(1), int(match.group(2))) if match.group(3) is None else ("best", 1)
         if key in seen:
             raise ArgumentError(f"contender {name!r}: '+{key}' given twice")
         if value < (0 if key == "polish" else 1):
             raise ArgumentError(f"contender {name!r}: '+{suffix}' must be at least 1")
         seen[key] = value
-    return ContenderName(head + sep + run, seen.get("aug", 1), seen.get("samples", 1), seen.get("polish", 0))
+    return ContenderName(head + sep + run, seen.get("aug", 1), seen.get("samples", 1), seen.get("polish", 0),
+                         seen.get("passes"), "best" in seen)

@@ -14,7 +14,7 @@ options:
     policy: {type: nar}
 trainer:
   type: ppo
-  iterations: 3000
+  iterations: 1300  # about 19 minutes on this project's 2-core machine (docs/training.md)
   batch_contexts: 32
   samples_per_context: 16
   context_pool: 768
@@ -25,3 +25,4 @@ trainer:
   entropy_coef: 0.005
   entropy_final: null
   validate_every: 100
+  threads: 1  # two intra-op threads ran the update 2.6x slower here (the simulator workers use the cores)

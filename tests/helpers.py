@@ -80,3 +80,9 @@ def metric_steps(uri: str, run_id: str, key: str = "train/score_mean") -> list[i
     from mlflow.tracking import MlflowClient
 
     return sorted(m.step for m in MlflowClient(uri).get_metric_history(run_id, key))
+
+
+#: WP1 (hierarchies/wp1.yaml) at a width tests afford: the greedy plan as its reference, one option, nar
+WP_SMALL = {"name": "WP1-small", "reference": "greedy", "embedding": {"type": "linear", "d": 16},
+            "options": [{"name": "plan", "fields": ["robot", "nav", "capture", "detect"],
+                         "encoder": {"type": "hca", "heads": 2, "layers": 2}, "policy": {"type": "nar"}}]}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import aehrl_core as ae
 from aehrl_core.cli.mission import write_plan
@@ -48,6 +49,11 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--samples", type=int, default=1, help="best of N plans per copy (greedy included); 1 = greedy")
     p.add_argument("--polish", type=int, default=0, metavar="CALLS",
                    help="then local search from the best plan for CALLS simulations; 0 = none")
+    p.add_argument("--passes", type=int, metavar="K",
+                   help="a model with a reference plan (SPEC 6.7): decode K times, each pass against the best plan "
+                        "so far (default: its hierarchy's passes)")
+    p.add_argument("--best", action="store_true",
+                   help="a model with a reference plan: keep the reference where it scores more than every pass")
     p.add_argument("--seed", type=int, default=0, help="seed of sampling, permutations and polish")
     p.add_argument("--scenario", help="scenario to score samples with (default: the checkpoint's)")
     p.add_argument("--tracking-uri", help="MLflow store of a runs:/ or models:/ CHECKPOINT "
@@ -84,14 +90,19 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_assign(args: argparse.Namespace) -> int:
     for flag, value, least in (("--augment", args.augment, 1), ("--samples", args.samples, 1),
-                               ("--polish", args.polish, 0), ("--seed", args.seed, 0)):
-        if value < least:
+                               ("--polish", args.polish, 0), ("--seed", args.seed, 0), ("--passes", args.passes, 1)):
+        if value is not None and value < least:
             raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
     if args.out:
         writable(args.out)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario, tracking_uri=args.tracking_uri)
     plan = policy.assign(args.context, samples=args.samples, seed=args.seed, augment=args.augment,
-                         polish=args.polish, symmetries=not args.no_symmetries)
+                         polish=args.polish, symmetries=not args.no_symmetries, passes=args.passes, best=args.best)
+    if policy.policy.reference:  # each pass's score, on stderr: stdout may be the plan
+        reference, *passes = policy.trace[0]
+        print(f"{policy.policy.reference} (reference): {reference:.1f}; "
+              + "; ".join(f"pass {n}: {s:.1f}" for n, s in enumerate(passes, 1))
+              + ("; +best keeps the reference" if args.best and reference > passes[-1] else ""), file=sys.stderr)
     return write_plan(plan, args.out, policy.name)
 
 

@@ -99,15 +99,15 @@ class Imitation:
         cfg, policy = self.config, trainer.policy
         t0 = time.perf_counter()
         seeds = self.rng.integers(0, 2**31, len(keys)).tolist()
-        fresh = ContextBatch.from_contexts(trainer.scenario, contexts)
+        fresh = trainer.batch(keys, contexts)  # with a reference model, its reference plans too
         polish = cfg.polish_from is not None and trainer.iterations_done >= cfg.polish_from
         starts, start_score = self._own_best(trainer, keys, fresh) if polish else ([None] * len(keys), None)
         jobs = [(k, cfg.teacher, cfg.budget, s, st) for k, s, st in zip(keys, seeds, starts)]
         taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
         if self._features is None and self.indices:  # a resumed buffer: its contexts regenerated once
-            self._features = ContextBatch.from_contexts(
-                trainer.scenario, [trainer.scenario.context("train", trainer.seed, i) for i in self.indices])
+            buffered = [("train", trainer.seed, i) for i in self.indices]
+            self._features = trainer.batch(buffered, [trainer.scenario.context(*k) for k in buffered])
         self._features = fresh if self._features is None else ContextBatch.cat([self._features, fresh])
         self.indices += [k[2] for k in keys]
         for choice in taught:

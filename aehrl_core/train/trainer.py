@@ -67,13 +67,19 @@ class PPOTrainer:
         self._validation: ContextBatch | None = None
         self._references: dict = {}  #: per context key, the hierarchy's reference plan (SPEC 6.7)
         self._rows: dict = {}  #: per context key of a pool, its row of the batch
+        self._pool: dict = {}  #: per context key of a pool, the context
         self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
     def _contexts(self, it: int) -> tuple[list, list]:
         b, pool = self.config.batch_contexts, self.config.context_pool
         keys = [("train", self.seed, (it * b + n) % pool if pool else it * b + n) for n in range(b)]
-        return keys, [self.scenario.context(*k) for k in keys]
+        if not pool:
+            return keys, [self.scenario.context(*k) for k in keys]
+        for k in keys:  # a pool's contexts are drawn once
+            if k not in self._pool:
+                self._pool[k] = self.scenario.context(*k)
+        return keys, [self._pool[k] for k in keys]
 
     def batch(self, keys, contexts) -> ContextBatch:
         """The policy's batch for these contexts; a reference plan's are computed once per context, in the workers."""

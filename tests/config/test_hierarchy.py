@@ -45,6 +45,8 @@ def spec_row(stem: str) -> tuple[list[list[str]], list[str], list[list[int]]]:
     """SPEC 6's table: ``(fields, encoder, indices of the predecessors)`` per option."""
     if stem == "atrl":
         return [["robot", "nav", "capture", "detect"]], ["cross_attention"], [[]]
+    if stem == "wp1":  # not in the table (SPEC 6.7): one option over every field, reading the reference plan
+        return [["robot", "nav", "capture", "detect"]], ["hca"], [[]]
     family, n = stem[:-1], int(stem[-1])
     groups = GROUPS[n]
     if family == "aehrl":  # HCA with the option directly above as predecessor; the first has none
@@ -55,7 +57,7 @@ def spec_row(stem: str) -> tuple[list[list[str]], list[str], list[list[int]]]:
 
 def test_the_zoo_is_complete():
     assert [p.stem for p in ZOO] == ["aehrl2", "aehrl3", "aehrl4", "athrl2", "athrl3", "athrl4", "atrl",
-                                     "hrl2", "hrl3", "hrl4"]
+                                     "hrl2", "hrl3", "hrl4", "wp1"]
 
 
 @pytest.mark.parametrize("path", ZOO, ids=lambda p: p.stem)
@@ -113,6 +115,12 @@ CASES = {
     "bad_trainer_param.yaml": (9, 7, "trainer.lr", ["greater than 0", "(got -1)"]),
     "trainer_rule.yaml": (10, 24, "trainer.samples_per_context", ["shared baseline needs at least 2 samples"]),
     "unknown_key.yaml": (10, 5, "options[1].predecesors", ["unknown key", "did you mean 'predecessors'?"]),
+    "reference_unknown.yaml": (3, 12, "reference", ["'greedyy'", "did you mean 'greedy'?"]),
+    "reference_gru.yaml": (9, 13, "options[0].policy.type", ["policy 'gru' does not mark the reference's choice",
+                                                             "use nar"]),
+    "reference_cross_attention.yaml": (7, 21, "options[0].encoder.type", ["'cross_attention' cannot read the "
+                                                                          "reference plan"]),
+    "passes_without_reference.yaml": (3, 9, "passes", ["passes need a reference"]),
 }
 
 
@@ -249,7 +257,7 @@ def test_every_yaml_example_in_the_guide_is_a_valid_hierarchy(plugins):
 
 
 #: the parts the core ships (an installed plugin's own parts are documented by that plugin)
-BUILT_IN = {"encoders": ["hca", "cross_attention", "none"], "policies": ["gru"], "trainers": ["ppo"]}
+BUILT_IN = {"encoders": ["hca", "cross_attention", "none"], "policies": ["gru", "nar"], "trainers": ["ppo"]}
 
 
 def built_in_configs(plugins):

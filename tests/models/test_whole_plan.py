@@ -1,0 +1,144 @@
+"""Whole-plan options (SPEC 6.7): a reference plan above the first option, the non-autoregressive policy,
+passes. The untrained model plans what its reference plans; sampling and scoring given actions compute one
+distribution; several plans per context share one encoding without changing it; passes never lose the best
+plan so far, and a contender's score is its own plan's unless its name says ``+best``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from aehrl_core.errors import ArgumentError
+from helpers import WP_SMALL
+
+ATOL = 1e-5
+
+#: a four-option whole-plan hierarchy: each option sees the reference and the option above
+WP_FOUR = {"name": "WP4-small", "reference": "greedy", "embedding": {"type": "linear", "d": 16},
+           "options": [{"name": f, "fields": [f], "encoder": {"type": "hca", "heads": 2},
+                        "predecessors": [p] if p else [], "policy": {"type": "nar"}}
+                       for f, p in (("robot", None), ("nav", "robot"), ("capture", "nav"), ("detect", "capture"))]}
+
+
+@pytest.fixture(scope="module")
+def ref_batch(build, contexts_a):
+    policy = build(WP_SMALL)
+    return policy, policy.batch(contexts_a)
+
+
+def test_the_untrained_model_plans_what_its_reference_plans(ref_batch, setting_a, contexts_a, plugins):
+    policy, batch = ref_batch
+    with torch.no_grad():
+        out = policy(batch, greedy=True)
+    greedy = plugins.baselines.get("greedy")
+    for n, context in enumerate(contexts_a):
+        want = setting_a.check(greedy(setting_a, context), context).choice
+        for field, values in want.items():
+            assert out.actions[field][n].tolist() == list(values), field
+            assert batch.reference[field][n].tolist() == list(values), field
+    assert set(batch.outcome) == {"humans", "robots", "tasks"}
+
+
+@pytest.mark.parametrize("hierarchy", [WP_SMALL, WP_FOUR], ids=["one-option", "four-options"])
+def test_sampling_and_scoring_given_actions_are_one_distribution(build, contexts_a, hierarchy):
+    policy = build(hierarchy)
+    batch = policy.batch(contexts_a)
+    with torch.no_grad():
+        rolled = policy(batch, repeat=4, generator=torch.Generator().manual_seed(3))
+        scored = policy(batch.repeat(4), rolled.actions)
+    for a, b in zip(rolled.logp, scored.logp):
+        assert torch.allclose(a, b, atol=ATOL, rtol=0)
+    for a, b in zip(rolled.entropy, scored.entropy):
+        assert torch.allclose(a, b, atol=ATOL, rtol=0)
+    changed = sum(int((rolled.actions[f] != batch.repeat(4).reference[f]).sum()) for f in rolled.actions)
+    assert changed > 0  # sampling explores away from the reference
+
+
+def test_several_plans_per_context_share_one_encoding_without_changing_it(build, batch_a):
+    """``repeat`` encodes each context once where an option sees no earlier decision: the same scores as the
+    repeated batch, gradients included (the AeHRL4 path: its first option shares, the others do not)."""
+    policy = build("aehrl4")
+    with torch.no_grad():
+        rolled = policy(batch_a.repeat(3), generator=torch.Generator().manual_seed(0))
+    shared = policy(batch_a, rolled.actions, repeat=3)
+    plain = policy(batch_a.repeat(3), rolled.actions)
+    for a, b in zip(shared.logp, plain.logp):
+        assert torch.allclose(a, b, atol=ATOL, rtol=0)
+    assert torch.allclose(shared.values, plain.values, atol=ATOL, rtol=0)
+    grads = []
+    for out in (shared, plain):
+        policy.zero_grad()
+        sum(lp.sum() for lp in out.logp).backward()
+        grads.append(torch.cat([p.grad.flatten() for p in policy.parameters() if p.grad is not None]))
+    assert torch.allclose(grads[0], grads[1], atol=1e-4, rtol=1e-4)
+
+
+def test_a_reference_model_refuses_a_batch_without_its_reference(ref_batch, batch_a):
+    policy, _ = ref_batch
+    with pytest.raises(ValueError, match="plans against a reference plan"):
+        policy(batch_a, greedy=True)
+
+
+def test_map_forward_inverts_map_back(setting_a, contexts_a):
+    from aehrl_core.assign import map_back, map_forward, transforms
+
+    context = contexts_a[0]
+    rng = np.random.default_rng(0)
+    choice = {f.name: rng.integers(0, len(getattr(context, f.candidates)) + f.offset, len(context.tasks))
+              for f in setting_a.decision_fields}
+    for t in transforms(context, 10, seed=4):
+        there = map_forward(setting_a, choice, t)
+        back = map_back(setting_a, there, t)
+        for f in choice:
+            np.testing.assert_array_equal(back[f], choice[f])
+
+
+@pytest.fixture(scope="module")
+def trained_small(build, setting_a, tmp_path_factory):
+    """WP1-small as a loadable policy (seeded init: its plans are its reference's, bias on the reference)."""
+    from aehrl_core.assign import TrainedPolicy
+
+    policy = build(WP_SMALL)
+    return TrainedPolicy(policy, setting_a, {"model": "WP1-small"}, "memory")
+
+
+def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_small, setting_a, contexts_a):
+    # an untrained bias of 3 copies the reference; weaken it so that passes have something to choose
+    with torch.no_grad():
+        for b in trained_small.policy.options[0].policy.bias.values():
+            b.fill_(0.5)
+    plans = trained_small.assign_many(contexts_a, passes=3, samples=4, seed=1)
+    for n, (context, plan) in enumerate(zip(contexts_a, plans)):
+        reference, *after = trained_small.trace[n]
+        assert after == sorted(after) and len(after) == 3  # the best so far never drops
+        assert setting_a.simulate(context, plan).expected == pytest.approx(after[-1], abs=1e-9)
+    one = trained_small.assign_many(contexts_a)  # one greedy pass: the decoded plan's score, raw
+    best = trained_small.assign_many(contexts_a, best=True)
+    for n, context in enumerate(contexts_a):
+        reference, raw = trained_small.trace[n]
+        mine = setting_a.simulate(context, one[n]).expected
+        assert mine == pytest.approx(raw, abs=1e-9)
+        assert setting_a.simulate(context, best[n]).expected == pytest.approx(max(raw, reference), abs=1e-9)
+
+
+def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):
+    from aehrl_core.assign import TrainedPolicy
+
+    plain = TrainedPolicy(build("atrl"), setting_a, {"model": "AtRL"}, "memory")
+    with pytest.raises(ArgumentError, match="no reference plan"):
+        plain.assign_many(contexts_a[:1], passes=2)
+    with pytest.raises(ArgumentError, match="no reference plan"):
+        plain.assign_many(contexts_a[:1], best=True)
+
+
+def test_contender_names_carry_passes_and_best():
+    from aehrl_core.assign import ContenderName, parse_contender
+
+    assert parse_contender("runs/wp1+passes4+samples16") == ContenderName("runs/wp1", 1, 16, 0, 4, False)
+    assert parse_contender("runs/wp1+best") == ContenderName("runs/wp1", 1, 1, 0, None, True)
+    for bad, what in (("runs/wp1+passes0", "at least 1"), ("runs/wp1+best+best", "given twice"),
+                      ("runs/wp1+bests", "unknown setting")):
+        with pytest.raises(ArgumentError, match=what):
+            parse_contender(bad)

@@ -1,0 +1,109 @@
+"""The outcome hook (SPEC 6.7): the exact simulation's records of a whole plan, scaled, pinned by hand.
+
+Worked example 02 (tests/data/examples): two humans, a UGV R1 and a UAV R2, three POIs. Its records
+(expected.json) and the busy intervals they imply, by hand: H1 co-drives R1 to T1 over [0, 125], then R2
+to T2 over [125, 185] (R2 queued behind R1 at t = 0), then captures T3 over [302.4968, 312.4968]; H2
+captures T1 over [125, 135], classifies it over [135, 230] and T3 over [312.4968, 437.4968]. The horizon
+H is the makespan, 437.4968 s; its quarters end at H/4 = 109.3742, H/2 = 218.7484, 3H/4 = 328.1226.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from aehrl_core.config.inputs import load_context
+from aehrl_surveillance.outcome import DIMS
+
+from helpers import EXAMPLES
+
+STEM = "02-queue-for-one-operator"
+
+
+@pytest.fixture(scope="module")
+def example(setting_a):
+    context = load_context(EXAMPLES / f"{STEM}.context.json", scenario=setting_a)
+    plan = json.loads((EXAMPLES / f"{STEM}.plan.json").read_text())
+    choice = setting_a.check(plan, context).choice
+    want = next(e for e in json.loads((EXAMPLES / "expected.json").read_text()) if e["stem"] == STEM)
+    return context, choice, want
+
+
+def rows(scenario, context, choice):
+    return scenario.outcome(scenario.compile(context), choice)
+
+
+def test_outcome_rows_by_hand(setting_a, example):
+    context, choice, want = example
+    got = rows(setting_a, context, choice)
+    assert {a: r.shape[1] for a, r in got.items()} == DIMS
+    h = want["makespan"]
+    q = h / 4
+    t1, t2, t3 = (want["tasks"][t] for t in ("T1", "T2", "T3"))
+    # tasks: times / H, wait, success, expected points / 35, quality, route position, scored, slack, H
+    assert got["tasks"][0, :4] == pytest.approx(np.array([125.0, 135.0, 135.0, 230.0]) / h, abs=1e-6)
+    assert got["tasks"][2, :4] == pytest.approx(np.array([t3["arrive"], t3["capture_end"], t3["start"],
+                                                          t3["end"]]) / h, abs=1e-6)
+    assert got["tasks"][:, 4] == pytest.approx([0.0, 0.0, 0.0], abs=1e-7)
+    assert got["tasks"][:, 6] == pytest.approx([t1["p"], t2["p"], t3["p"]], abs=1e-6)
+    assert got["tasks"][0, 7] == pytest.approx(2 * t1["p"] - 1, abs=1e-6)  # hard: 35 points
+    assert got["tasks"][1, 7] == pytest.approx(15 * (2 * t2["p"] - 1) / 35, abs=1e-6)
+    assert got["tasks"][:, 8:11].argmax(1).tolist() == [2, 1, 0]  # low, medium, upper_medium one-hot
+    assert got["tasks"][0, 8:11].sum() == 0.0  # T1's image is high: index 3 sits past the one-hot
+    assert got["tasks"][:, 11].tolist() == [0.0, 0.0, 1.0]  # R2 visits T2 (600 m) before T3 (1131 m)
+    assert got["tasks"][:, 12].tolist() == [1.0, 1.0, 1.0] and got["tasks"][:, 13].tolist() == [0.0, 0.0, 0.0]
+    assert got["tasks"][:, 14] == pytest.approx([h / 3600 / 4] * 3, abs=1e-7)
+    # humans: busy share per quarter, idle before the first job, last end, its hours / 4, jobs, classifications,
+    # busy / H, mean success of its classifications, longest wait
+    h1, h2 = got["humans"]
+    assert h1[:4] == pytest.approx([1.0, (185 - q) / q, 10.0 / q, 0.0], abs=1e-6)
+    assert h1[4:7] == pytest.approx([0.0, t3["capture_end"] / h, t3["capture_end"] / 3600 / 4], abs=1e-6)
+    assert h1[7:12] == pytest.approx([1.0, 0.0, 195.0 / h, 0.5, 0.0], abs=1e-6)
+    assert h2[:4] == pytest.approx([0.0, (2 * q - 125) / q, (230 - 2 * q + 3 * q - t3["start"]) / q, 1.0], abs=1e-6)
+    assert h2[4] == pytest.approx(125.0 / h, abs=1e-6) and h2[5] == pytest.approx(1.0, abs=1e-6)
+    assert h2[7:12] == pytest.approx([1.0, 2 / 3, 230.0 / h, (t1["p"] + t3["p"]) / 2, 0.0], abs=1e-6)
+    # robots: tasks / j, return / H, first arrival / H, expected points carried / total
+    assert got["robots"][:, 0] == pytest.approx([1 / 3, 2 / 3], abs=1e-7)
+    assert got["robots"][:, 2] == pytest.approx([125.0 / h, 185.0 / h], abs=1e-6)
+    assert got["robots"][0, 3] == pytest.approx(35 * (2 * t1["p"] - 1) / 75, abs=1e-6)
+
+
+def test_outcome_waits_are_the_queueing_ones(setting_a, example):
+    """Every classification by H2 made to wait: T3's image ready at 312.5 s waits for nothing, but putting
+    T1's classification behind a long queue shows as a wait, exactly start - ready."""
+    context, choice, _ = example
+    queued = {f: np.array(a) for f, a in choice.items()}
+    queued["detect"][:] = queued["detect"][0]  # H2 classifies all three
+    got = rows(setting_a, context, queued)
+    result = setting_a.simulate(context, setting_a.plan_from_indices(context, queued))
+    recs = list(result.tasks.values())
+    assert got["tasks"][:, 4] == pytest.approx([(r.start - r.capture_end) / result.makespan for r in recs],
+                                               abs=1e-6)
+    assert got["tasks"][:, 4].max() > 0  # T2's classification queues behind T1's
+
+
+def test_outcome_is_invariant_to_renaming_ids(setting_a, example):
+    context, choice, _ = example
+    renamed = context.model_copy(update={
+        "humans": [h.model_copy(update={"id": f"op-{n}"}) for n, h in enumerate(context.humans)],
+        "robots": [r.model_copy(update={"id": f"bot{9 - n}"}) for n, r in enumerate(context.robots)],
+        "tasks": [t.model_copy(update={"id": f"poi_{n * 7}"}) for n, t in enumerate(context.tasks)]})
+    a, b = rows(setting_a, context, choice), rows(setting_a, renamed, choice)
+    for kind in a:
+        np.testing.assert_array_equal(a[kind], b[kind])
+
+
+@pytest.mark.parametrize("name", ["setting_a", "setting_c"])
+def test_outcome_rows_stay_order_one_when_the_mission_grows(name):
+    """Setting (c) has 4x the team, the POIs and the mission of (a): the greedy plan's rows stay within
+    [-1, 1.6] there as in (a)."""
+    from aehrl_core.config.scenario import load_scenario
+    from aehrl_core.models.reference import reference_for
+
+    scenario = load_scenario(name)
+    for context in scenario.contexts("validation", 0, 2):
+        ref = reference_for(scenario, context, "greedy")
+        for kind, r in ref.outcome.items():
+            assert np.isfinite(r).all() and np.abs(r).max() <= 1.6, (name, kind, np.abs(r).max(0))
