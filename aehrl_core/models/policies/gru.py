@@ -28,6 +28,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
 import torch
 from pydantic import Field
 from torch import nn
@@ -114,62 +115,136 @@ def _entity_mask(n: int, offset: int, like: torch.Tensor) -> torch.Tensor:
     return mask
 
 
-class _StepLoads:
-    """The same features, kept up to date while decoding step by step."""
+class _RunningLoads:
+    """:func:`teacher_loads` of the decisions so far, kept up to date while decoding (NumPy, float32).
 
-    def __init__(self, b: int, n: int, j: int, spatial: bool, like: torch.Tensor, *, time: bool = False,
-                 job: tuple[torch.Tensor, torch.Tensor] | None = None, window_s: float = 300.0,
+    Shapes: xy (B, j, 2) and job (B, j) each, in walk order; features(t) -> (B, n, 3 or 4); add(t, a (B,)).
+    The same formulas as :func:`teacher_loads`, a handful of array operations a step whatever the team size.
+    """
+
+    def __init__(self, b: int, n: int, j: int, spatial: bool, xy: np.ndarray, *, time: bool = False,
+                 job: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None, window_s: float = 300.0,
                  deadline_s: float | None = None, offset: int = 0) -> None:
-        self.count = like.new_zeros(b, n)
-        self.total = like.new_zeros(b, n, 2)
-        self.last = like.new_zeros(b, n, 2)
-        self.route = like.new_zeros(b, n)
-        self.spatial, self.scale, self.time, self.job, self.deadline_s = spatial, n / j, time, job, deadline_s
-        if time and job is not None and not spatial:
-            self.busy = like.new_zeros(b, n)
-            self.history = like.new_zeros(b, j, n)
-            self.overlap = window_overlap(job[0], job[1], window_s).tril(-1)
-            self.window_s = window_s
-            self.mask = _entity_mask(n, offset, like)
-        self._to_last = None
+        self.rows, self.scale, self.time, self.deadline_s = np.arange(b), np.float32(n / j), time, deadline_s
+        self.window_s = np.float32(window_s)
+        self.kind = "spatial" if spatial else "job" if time and job is not None else "count"
+        self.count = np.zeros((b, n), np.float32)
+        if self.kind == "spatial":
+            self.xy = xy
+            self.total, self.centroid, self.last = (np.zeros((b, n, 2), np.float32) for _ in range(3))
+            self.has, self.route, self.to_last = (np.zeros((b, n), np.float32) for _ in range(3))
+        elif self.kind == "job":
+            self.start, self.seconds, self.overlap = job  # overlap (B, j, j): window_overlap(...).tril(-1)
+            self.busy = np.zeros((b, n), np.float32)
+            self.history = np.zeros((b, j, n), np.float32)
+            self.mask = np.ones(n, np.float32)
+            self.mask[:offset] = 0.0
+        else:
+            self.zeros = np.zeros((b, n, (N_TIME_LOAD if time else N_LOAD) - 1), np.float32)
 
-    def features(self, t: int, xy_t: torch.Tensor) -> torch.Tensor:
-        """Shapes: xy_t (B, 2) -> (B, n, 3 or 4)."""
+    def features(self, t: int) -> np.ndarray:
         f0 = self.count * self.scale
-        zero = torch.zeros_like(f0)
-        if self.spatial:
-            has = (self.count > 0).to(xy_t.dtype)
-            here = xy_t.unsqueeze(1)
-            centroid = self.total / self.count.clamp(min=1.0).unsqueeze(-1)
-            f1 = ((here - centroid) ** 2).sum(-1).sqrt() * has
-            self._to_last = ((here - self.last) ** 2).sum(-1).sqrt() * has
-            extra = [self.route] if self.time else []
-            return torch.stack([f0, f1, self._to_last, *extra], dim=-1)
-        if self.time and self.job is not None:
-            start, seconds = self.job
-            share = ((self.overlap[:, t].unsqueeze(1) @ self.history).squeeze(1) / self.window_s).clamp(max=1.0)
-            when = _clock(torch.maximum(start[:, t].unsqueeze(-1), self.busy), seconds[:, t].unsqueeze(-1),
-                          self.deadline_s)
-            return torch.stack([f0, self.busy / HOUR * self.mask, share * self.mask, when / HOUR * self.mask], -1)
-        return torch.stack([f0] + [zero] * (N_TIME_LOAD - 1 if self.time else 2), dim=-1)
+        if self.kind == "spatial":
+            here = self.xy[:, t, None, :]
+            to_centroid = np.sqrt(((here - self.centroid) ** 2).sum(-1)) * self.has
+            self.to_last = np.sqrt(((here - self.last) ** 2).sum(-1)) * self.has
+            return np.stack([f0, to_centroid, self.to_last, *([self.route] if self.time else [])], -1)
+        if self.kind == "job":
+            share = np.minimum((self.overlap[:, t, None, :] @ self.history)[:, 0] / self.window_s, 1.0)
+            when = _clock(np.maximum(self.start[:, t, None], self.busy), self.seconds[:, t, None], self.deadline_s)
+            return np.stack([f0, self.busy / HOUR * self.mask, share * self.mask, when / HOUR * self.mask], -1)
+        return np.concatenate([f0[..., None], self.zeros], -1)
 
-    def add(self, t: int, onehot: torch.Tensor, xy_t: torch.Tensor) -> None:
-        """Shapes: onehot (B, n), xy_t (B, 2)."""
-        self.count = self.count + onehot
-        placed = onehot.unsqueeze(-1) * xy_t.unsqueeze(1)
-        self.total = self.total + placed
-        self.last = torch.where(onehot.unsqueeze(-1) > 0, xy_t.unsqueeze(1).expand_as(self.last), self.last)
-        if self.spatial and self.time and self._to_last is not None:
-            self.route = self.route + onehot * self._to_last
-        if self.time and self.job is not None and not self.spatial:
-            self.busy = self.busy + onehot * self.job[1][:, t].unsqueeze(-1)
-            self.history = torch.cat([self.history[:, :t], onehot.unsqueeze(1), self.history[:, t + 1:]], 1)
+    def add(self, t: int, a: np.ndarray) -> None:
+        rows = self.rows
+        self.count[rows, a] += 1.0
+        if self.kind == "spatial":
+            here = self.xy[:, t]
+            self.total[rows, a] += here
+            self.centroid[rows, a] = self.total[rows, a] / self.count[rows, a][:, None]
+            self.last[rows, a] = here
+            self.has[rows, a] = 1.0
+            if self.time:
+                self.route[rows, a] += self.to_last[rows, a]
+        elif self.kind == "job":
+            self.busy[rows, a] += self.seconds[:, t]
+            self.history[rows, t, a] = 1.0
+
+
+class _Head:
+    """One field's pointer head, everything but the decisions' share taken out of the step: the candidates'
+    keys and embeddings, the query and load weights, and the GRU's input weights applied to each candidate's
+    embedding (the next POI's input is the sum of this POI's chosen embeddings). Arrays are NumPy float32.
+
+    Shapes: logp(t, q (B, d)) -> (B, n); chosen(a (B,)) -> (embedding (B, d), its GRU input share (B, 3d)).
+    """
+
+    def __init__(self, policy: GRUPolicy, field: DecisionField, keys: torch.Tensor, embeds: torch.Tensor,
+                 gate_in: torch.Tensor, loads: _RunningLoads | None) -> None:
+        query, d = policy.query[field.name], keys.shape[2]
+        self.w_q, self.b_q = _np(query.weight.t()), _np(query.bias)
+        self.w_load = _np(policy.load[field.name].weight) if loads is not None else None  # (d, w)
+        self.keys, self.embeds = _np(keys), _np(embeds)
+        self.gate_in = _np(embeds @ gate_in.t())  # (B, n, 3d)
+        self.loads = loads
+        self.clip, self.norm = np.float32(policy.config.logit_clip), np.float32(math.sqrt(d) * policy.config.logit_clip)
+        self.rows = np.arange(keys.shape[0])
+
+    def logp(self, t: int, q: np.ndarray) -> np.ndarray:
+        q = q @ self.w_q + self.b_q
+        score = (self.keys @ q[:, :, None])[..., 0]
+        if self.loads is not None:
+            score = score + (self.loads.features(t) @ (q @ self.w_load)[:, :, None])[..., 0]
+        return _log_softmax(self.clip * np.tanh(score / self.norm))
+
+    def chosen(self, t: int, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self.loads is not None:
+            self.loads.add(t, a)
+        return self.embeds[self.rows, a], self.gate_in[self.rows, a]
+
+
+def _np(t: torch.Tensor) -> np.ndarray:
+    return t.detach().to("cpu", torch.float32).numpy()
+
+
+def _sigmoid(x: np.ndarray) -> np.ndarray:
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+def _log_softmax(x: np.ndarray) -> np.ndarray:
+    x = x - x.max(-1, keepdims=True)
+    return x - np.log(np.exp(x).sum(-1, keepdims=True))
+
+
+class _Chooser:
+    """``choose(logp (B, n)) -> (B,)``: the argmax, or a sample drawn as ``torch.multinomial`` draws one:
+    ``argmax(p / q)`` with ``q ~ Exp(1)`` drawn by torch from ``generator`` in the batch's shape, so the
+    same calls give the same samples. ``greedy`` a (B,) bool tensor: those rows greedy, the others sampled."""
+
+    def __init__(self, greedy: bool | torch.Tensor, generator: torch.Generator | None, device: torch.device) -> None:
+        self.generator, self.device = generator, device
+        if isinstance(greedy, bool):
+            self.drawn = None if greedy else slice(None)
+        else:
+            drawn = np.flatnonzero(~greedy.cpu().numpy())
+            self.drawn = drawn if len(drawn) else None
+
+    def __call__(self, logp: np.ndarray) -> np.ndarray:
+        a = logp.argmax(-1)
+        if self.drawn is not None:
+            p = np.exp(logp[self.drawn])
+            q = torch.empty(p.shape, device=self.device).exponential_(generator=self.generator)
+            a[self.drawn] = (p / _np(q)).argmax(-1)
+        return a
 
 
 class GRUPolicy(nn.Module):
     """Shapes: c[a] (B, n_a, d), c_w (B, d), task_xy (B, j, 2), actions[field] (B, j) -> DecodeOut."""
 
     Config = GRUPolicyConfig
+    #: ``greedy`` may be a (B,) bool tensor: those rows decode greedily and the others sample, in one batch
+    #: (``assign``'s greedy and sampled plans); the sampled rows draw what a batch of them alone would
+    mixed_greedy = True
 
     def __init__(self, d: int, fields: list[DecisionField], config: GRUPolicyConfig | None = None) -> None:
         super().__init__()
@@ -201,7 +276,7 @@ class GRUPolicy(nn.Module):
 
     def forward(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, task_xy: torch.Tensor,
                 actions: dict[str, torch.Tensor] | None = None, *, plan: PlanState | None = None,
-                greedy: bool = False, generator: torch.Generator | None = None) -> DecodeOut:
+                greedy: bool | torch.Tensor = False, generator: torch.Generator | None = None) -> DecodeOut:
         c_ts = c["tasks"]
         b, j, d = c_ts.shape
         check(c_w, b, d, name="c_w")
@@ -258,38 +333,59 @@ class GRUPolicy(nn.Module):
         return DecodeOut(dict(actions), torch.stack(logps, -1), torch.stack(ents, -1))
 
     def _decode(self, c_ts, c_w, task_xy, cands, keys, embeds, h, greedy, generator, jobs, clock) -> DecodeOut:
+        """Step by step, per POI the GRU cell, then per field one score, one choice and the loads' update.
+
+        The step runs in NumPy: at a batch of one, a torch call costs ~5 us of overhead and a NumPy one ~1 us,
+        and a step is a few dozen calls. Decoding is never differentiated (rollouts and planning run under
+        ``no_grad``; PPO differentiates :meth:`_score`), so the outputs carry no gradient.
+        """
         b, j, d = c_ts.shape
-        rows = torch.arange(b, device=c_ts.device)
-        loads = {f.name: _StepLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", c_ts,
-                                    **self._loads_of(f, jobs, clock))
-                 for f in self.fields} if self.config.load_features else None
-        out = {f.name: [] for f in self.fields}
-        logps, ents = [], []
-        prev = self.start.expand(b, d)
-        for t in range(j):
-            g, h = self.gru(torch.cat([c_w, c_ts[:, t], prev], dim=-1).unsqueeze(1), h)
-            q, step = g[:, 0], 0
-            lp_t, en_t = [], []
+        device = c_ts.device
+        w_ih, w_hh = self.gru.weight_ih_l0, self.gru.weight_hh_l0
+        with torch.no_grad():
+            # the GRU's input is [c_w, c_ts[t], previous decisions]: the first two parts' share once for all POIs
+            gate_ctx = _np(nn.functional.linear(torch.cat([c_w.unsqueeze(1).expand(b, j, d), c_ts], -1),
+                                                w_ih[:, :2 * d], self.gru.bias_ih_l0))  # (B, j, 3d)
+            gate_prev = _np(self.start @ w_ih[:, 2 * d:].t())
+            w_hh_t, b_hh = _np(w_hh.t()), _np(self.gru.bias_hh_l0)
+            xy = _np(task_xy)
+            heads = []
             for f in self.fields:
-                xy_t = task_xy[:, t]
-                feats = loads[f.name].features(t, xy_t) if loads is not None else None
-                logp_all = torch.log_softmax(self._logits(f, q, keys[f.name], feats), dim=-1)
-                if greedy:
-                    a = logp_all.argmax(-1)
-                else:
-                    a = torch.multinomial(logp_all.exp(), 1, generator=generator).squeeze(-1)
-                lp_t.append(logp_all.gather(-1, a.unsqueeze(-1)).squeeze(-1))
-                en_t.append(-(logp_all.exp() * logp_all).sum(-1))
-                e = embeds[f.name][rows, a]
-                q, step = q + e, step + e
-                out[f.name].append(a)
-                if loads is not None:
-                    loads[f.name].add(t, nn.functional.one_hot(a, cands[f.name].shape[1]).to(c_ts.dtype), xy_t)
-            prev = step
-            logps.append(torch.stack(lp_t, -1))
-            ents.append(torch.stack(en_t, -1))
-        actions = {name: torch.stack(v, dim=1) for name, v in out.items()}
-        return DecodeOut(actions, torch.stack(logps, 1), torch.stack(ents, 1))
+                loads = None
+                if self.config.load_features:
+                    job = jobs.get(f.name)
+                    if job is not None:  # (start, seconds, overlap) of the teacher's formula
+                        job = (_np(job[0]), _np(job[1]), _np(window_overlap(*job, clock[0]).tril(-1)))
+                    loads = _RunningLoads(b, cands[f.name].shape[1], j, f.candidates == "robots", xy,
+                                          time=self.config.time_loads, job=job, window_s=clock[0],
+                                          deadline_s=clock[1], offset=f.offset)
+                heads.append(_Head(self, f, keys[f.name], embeds[f.name], w_ih[:, 2 * d:], loads))
+            h = _np(h[0])
+        choose = _Chooser(greedy, generator, device)
+        picks: list[list[np.ndarray]] = [[] for _ in heads]
+        logps: list[list[np.ndarray]] = [[] for _ in heads]
+        gate = np.broadcast_to(gate_prev, (b, 3 * d))
+        for t in range(j):
+            gi, gh = gate_ctx[:, t] + gate, h @ w_hh_t + b_hh  # nn.GRU's cell, its weights
+            rz = _sigmoid(gi[:, :2 * d] + gh[:, :2 * d])
+            new = np.tanh(gi[:, 2 * d:] + rz[:, :d] * gh[:, 2 * d:])
+            h = (h - new) * rz[:, d:] + new
+            q = h
+            for m, head in enumerate(heads):
+                logp_all = head.logp(t, q)
+                a = choose(logp_all)
+                e, share = head.chosen(t, a)
+                picks[m].append(a)
+                logps[m].append(logp_all)
+                gate = share if m == 0 else gate + share
+                q = q + e
+        actions, lp, ent = {}, [], []
+        for f, a, logp_all in zip(self.fields, picks, logps):
+            actions[f.name] = torch.from_numpy(np.stack(a, 1)).to(device)
+            logp_all = torch.from_numpy(np.stack(logp_all, 1)).to(device)  # (B, j, n)
+            lp.append(logp_all.gather(-1, actions[f.name].unsqueeze(-1)).squeeze(-1))
+            ent.append(-(logp_all.exp() * logp_all).sum(-1))
+        return DecodeOut(actions, torch.stack(lp, -1), torch.stack(ent, -1))
 
 
 def _take(t: torch.Tensor, order: torch.Tensor) -> torch.Tensor:
