@@ -14,7 +14,7 @@ import json
 import numpy as np
 import pytest
 
-from aehrl_core.config.inputs import load_context
+from aehrl_core.config.inputs import load_context, load_plan
 from aehrl_surveillance.outcome import DIMS
 
 from helpers import EXAMPLES
@@ -25,8 +25,8 @@ STEM = "02-queue-for-one-operator"
 @pytest.fixture(scope="module")
 def example(setting_a):
     context = load_context(EXAMPLES / f"{STEM}.context.json", scenario=setting_a)
-    plan = json.loads((EXAMPLES / f"{STEM}.plan.json").read_text())
-    choice = setting_a.check(plan, context).choice
+    _, indexed = load_plan(EXAMPLES / f"{STEM}.plan.json", context, scenario=setting_a)
+    choice = indexed.choice
     want = next(e for e in json.loads((EXAMPLES / "expected.json").read_text()) if e["stem"] == STEM)
     return context, choice, want
 
@@ -50,8 +50,7 @@ def test_outcome_rows_by_hand(setting_a, example):
     assert got["tasks"][:, 6] == pytest.approx([t1["p"], t2["p"], t3["p"]], abs=1e-6)
     assert got["tasks"][0, 7] == pytest.approx(2 * t1["p"] - 1, abs=1e-6)  # hard: 35 points
     assert got["tasks"][1, 7] == pytest.approx(15 * (2 * t2["p"] - 1) / 35, abs=1e-6)
-    assert got["tasks"][:, 8:11].argmax(1).tolist() == [2, 1, 0]  # low, medium, upper_medium one-hot
-    assert got["tasks"][0, 8:11].sum() == 0.0  # T1's image is high: index 3 sits past the one-hot
+    assert got["tasks"][:, 8:11].tolist() == [[0, 0, 0], [0, 1, 0], [1, 0, 0]]  # high (none), medium, low
     assert got["tasks"][:, 11].tolist() == [0.0, 0.0, 1.0]  # R2 visits T2 (600 m) before T3 (1131 m)
     assert got["tasks"][:, 12].tolist() == [1.0, 1.0, 1.0] and got["tasks"][:, 13].tolist() == [0.0, 0.0, 0.0]
     assert got["tasks"][:, 14] == pytest.approx([h / 3600 / 4] * 3, abs=1e-7)

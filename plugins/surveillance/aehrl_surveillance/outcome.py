@@ -7,7 +7,8 @@ when the team, the POIs and the mission grow 4x (setting (c)); the horizon itsel
 over four (the fatigue clock's span), because fatigue runs on absolute time.
 
 - task (j, 15): arrival, image ready, classification start and end, queueing wait (each / H), the wait
-  squashed over ten minutes, success probability, expected points / 35, image quality one-hot (3), position
+  squashed over ten minutes, success probability, expected points / 35, image quality one-hot (3: low,
+  medium, upper_medium; high sets none), position
   in its robot's route (0 first, 1 last), scored before the deadline, slack to the deadline (/ deadline,
   clipped to [-1, 1]; 0 without one), H in hours / 4;
 - human (k, 12): busy share in each quarter of [0, H] (4), idle time before its first job, its last job's
@@ -23,6 +24,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from aehrl_core.domain.robots import QUALITIES
 from aehrl_surveillance.robots import POINTS
 from aehrl_surveillance.simulator import DETECT as CLASSIFY
 from aehrl_surveillance.simulator import CompiledContext, Outcome
@@ -33,6 +35,7 @@ WINDOWS = 4  #: the quarters of the horizon in which a human's busy share is mea
 HOUR = 3600.0
 SQUASH_S = 600.0
 POINTS_SCALE = float(max(POINTS.values()))
+QUALITY_COLUMNS = len(QUALITIES) - 1  #: one-hot of low, medium, upper_medium; high is all zeros
 
 
 def outcome_rows(compiled: CompiledContext, out: Outcome, routes: Sequence[Sequence[int]],
@@ -51,7 +54,9 @@ def outcome_rows(compiled: CompiledContext, out: Outcome, routes: Sequence[Seque
     tasks[:, 5] = np.tanh(wait / SQUASH_S)
     tasks[:, 6] = p
     tasks[:, 7] = pts * (2.0 * p - 1.0) / POINTS_SCALE
-    tasks[np.arange(j), 8 + np.asarray(out.quality)] = 1.0
+    quality = np.asarray(out.quality)
+    below = quality < QUALITY_COLUMNS  # the best quality sets none of the columns
+    tasks[np.arange(j)[below], 8 + quality[below]] = 1.0
     for route in routes:
         for pos, t in enumerate(route):
             tasks[t, 11] = pos / max(1, len(route) - 1)
