@@ -14,10 +14,13 @@ from aehrl_core.tracking import check_reachable, resolve_uri
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("train", help="train a hierarchy with PPO (MLflow-tracked, resumable)",
-                       epilog="examples:\n  aehrl train aehrl4 --scenario setting_a --iterations 200\n"
-                              "  aehrl train --resume runs/AeHRL4-setting_a-s0\n"
+                       epilog="examples:\n  aehrl train wp1   # the lead planner: whole-plan options on greedy's "
+                              "plan, about 17 min\n"
+                              "  aehrl train aehrl4 --scenario setting_a --iterations 200\n"
+                              "  aehrl train --resume runs/WP1-setting_a-s0\n"
                               "  aehrl train aehrl4 --scenario setting_b --init runs/AeHRL4-setting_a-s0")
-    p.add_argument("hierarchy", metavar="HIERARCHY", nargs="?", help="hierarchy file or name (aehrl4, hrl3, atrl, ...)")
+    p.add_argument("hierarchy", metavar="HIERARCHY", nargs="?",
+                   help="hierarchy file or name (wp1, aehrl4, hrl3, atrl, ...)")
     p.add_argument("--scenario", default="setting_a", help="scenario file or name (default: setting_a)")
     p.add_argument("--iterations", type=int, help="PPO iterations (overrides the hierarchy's trainer block)")
     p.add_argument("--seed", type=int, default=0, help="run seed: contexts, sampling and shuffles all derive from it")
