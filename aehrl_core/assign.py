@@ -30,6 +30,7 @@ from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.models.reference import describe, reference_for
 from aehrl_core.plugins import default_plugins
 from aehrl_core.train import checkpoint as ck
 
@@ -212,8 +213,6 @@ class TrainedPolicy:
         unless ``best`` also lets the reference win (``+best``: then it is never worse than the reference).
         ``self.trace`` keeps, per context, the reference's score and the best score after each pass.
         """
-        from aehrl_core.models.reference import describe, reference_for
-
         name = self.policy.reference
         compiled = [self.scenario.compile(c) for c in contexts]
         refs = [reference_for(self.scenario, c, name, k) for c, k in zip(contexts, compiled)]

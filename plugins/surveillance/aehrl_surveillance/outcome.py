@@ -20,7 +20,7 @@ over four (the fatigue clock's span), because fatigue runs on absolute time.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -92,8 +92,3 @@ def outcome_rows(compiled: CompiledContext, out: Outcome, routes: Sequence[Seque
     return {"tasks": tasks.astype(np.float32), "humans": humans.astype(np.float32),
             "robots": robots.astype(np.float32)}
 
-
-def outcome(scenario, compiled: CompiledContext, choice: Mapping[str, Sequence[int]]) -> dict[str, np.ndarray]:
-    """The scaled outcome of ``choice`` (index arrays) on ``compiled``, by the scenario's exact simulation."""
-    out, routes = scenario.run(compiled, choice, record=True)
-    return outcome_rows(compiled, out, routes, scenario.config.deadline_s)

@@ -27,6 +27,8 @@ from aehrl_core.plugins import Plugins
 from aehrl_surveillance import features as ft
 from aehrl_surveillance.bound import upper_bound
 from aehrl_surveillance.generator import generate_context
+from aehrl_surveillance.outcome import DIMS as OUTCOME_DIMS
+from aehrl_surveillance.outcome import outcome_rows
 from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
                                           expected_score, kinematic_legs, run_events)
@@ -150,15 +152,12 @@ class SurveillanceScenario:
 
     # -- outcome (SPEC 6.7) -------------------------------------------------------------------
     def outcome_dims(self) -> dict[str, int]:
-        from aehrl_surveillance.outcome import DIMS
-
-        return dict(DIMS)
+        return dict(OUTCOME_DIMS)
 
     def outcome(self, compiled: CompiledContext, choice: dict[str, Sequence[int]]) -> dict[str, np.ndarray]:
         """The exact simulation's records of the whole plan ``choice``, scaled (``aehrl_surveillance.outcome``)."""
-        from aehrl_surveillance.outcome import outcome
-
-        return outcome(self, compiled, choice)
+        out, routes = self.run(compiled, choice, record=True)
+        return outcome_rows(compiled, out, routes, self.config.deadline_s)
 
     # -- plans ----------------------------------------------------------------------------
     def check(self, plan: Plan, context: Context, doc=None) -> IndexedPlan:
