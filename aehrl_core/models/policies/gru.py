@@ -130,9 +130,11 @@ class _RunningLoads:
         self.kind = "spatial" if spatial else "job" if time and job is not None else "count"
         self.count = np.zeros((b, n), np.float32)
         if self.kind == "spatial":
-            self.xy = xy
-            self.total, self.centroid, self.last = (np.zeros((b, n, 2), np.float32) for _ in range(3))
-            self.has, self.route, self.to_last = (np.zeros((b, n), np.float32) for _ in range(3))
+            self.xy = xy[:, :, None, None, :]  # (B, j, 1, 1, 2)
+            self.total = np.zeros((b, n, 2), np.float32)
+            self.points = np.zeros((b, n, 2, 2), np.float32)  # each robot's centroid and last POI
+            self.has = np.zeros((b, n, 1), np.float32)
+            self.route, self.to_last = np.zeros((b, n), np.float32), np.zeros((b, n), np.float32)
         elif self.kind == "job":
             self.start, self.seconds, self.overlap = job  # overlap (B, j, j): window_overlap(...).tril(-1)
             self.busy = np.zeros((b, n), np.float32)
@@ -145,10 +147,10 @@ class _RunningLoads:
     def features(self, t: int) -> np.ndarray:
         f0 = self.count * self.scale
         if self.kind == "spatial":
-            here = self.xy[:, t, None, :]
-            to_centroid = np.sqrt(((here - self.centroid) ** 2).sum(-1)) * self.has
-            self.to_last = np.sqrt(((here - self.last) ** 2).sum(-1)) * self.has
-            return np.stack([f0, to_centroid, self.to_last, *([self.route] if self.time else [])], -1)
+            square = (self.xy[:, t] - self.points) ** 2
+            dist = np.sqrt(square[..., 0] + square[..., 1]) * self.has  # (B, n, 2): to the centroid, to the last
+            self.to_last = dist[..., 1]
+            return np.concatenate([f0[..., None], dist, *([self.route[..., None]] if self.time else [])], -1)
         if self.kind == "job":
             share = np.minimum((self.overlap[:, t, None, :] @ self.history)[:, 0] / self.window_s, 1.0)
             when = _clock(np.maximum(self.start[:, t, None], self.busy), self.seconds[:, t, None], self.deadline_s)
@@ -159,10 +161,10 @@ class _RunningLoads:
         rows = self.rows
         self.count[rows, a] += 1.0
         if self.kind == "spatial":
-            here = self.xy[:, t]
+            here = self.xy[:, t, 0, 0]
             self.total[rows, a] += here
-            self.centroid[rows, a] = self.total[rows, a] / self.count[rows, a][:, None]
-            self.last[rows, a] = here
+            self.points[rows, a, 0] = self.total[rows, a] / self.count[rows, a][:, None]
+            self.points[rows, a, 1] = here
             self.has[rows, a] = 1.0
             if self.time:
                 self.route[rows, a] += self.to_last[rows, a]
