@@ -1,86 +1,199 @@
-"""``make demo``: the paper's experiment on setting (a) or ``--scenario``, small enough for a 2-core laptop.
+"""``make demo``: the paper's experiment on setting (a) or ``--scenario``, in ten minutes on a 2-core laptop.
 
-1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline, each on the same budget
-   (see docs/demo.md for the numbers and the machine they were measured on);
-2. evaluate them beside RA, greedy and local_search@8000 on 100 unseen evaluation contexts, and
-   AeHRL4 with search in the loop (``+aug8+samples4+polish1000``: an eighth of the search's budget);
-3. print the comparison table (Welch t-tests, stars) and write the pictures, the pareto one too.
+1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline on one budget, and beside them the
+   lead planner WP1 on the same wall-clock budget; evaluate each on 100 unseen contexts as soon as it is
+   trained, and RA, greedy and local search (on a budget that fits) on the same contexts;
+2. compare: Welch t-tests, ``comparison.{md,csv,png}`` and the pareto picture; print a table that fits a
+   terminal and a plain reading of it;
+3. draw AeHRL4's pictures (timeline, route map, attention).
 
+Step 1 is jobs run two at a time by two worker processes, one core each (``--jobs``; aehrl_core/demo_jobs.py):
+a model's job trains it then evaluates its run, the baselines' job evaluates the three; their output goes to
+``demo/logs/``. docs/demo.md has the budgets, the times and the machine they were measured on.
 Everything lands in ``demo/``, under names that carry the setting, and in the MLflow store
-``sqlite:///mlflow.db`` (see ``aehrl ui``).
-Interrupt it at any time: running it again resumes training from the last checkpoints and
-evaluation from the last finished context; finished models are not trained again, nor a finished
-evaluation (of the same models, contenders and contexts) run again.
+(``sqlite:///mlflow.db`` unless ``$MLFLOW_TRACKING_URI`` says otherwise; ``aehrl ui`` opens it).
+Interrupt it at any time: running it again resumes each training from its last finished iteration and
+each evaluation from its last finished context; finished models are not trained again, nor a finished
+evaluation (of the same contenders and contexts) run again.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import os
 import shutil
+import signal
 import sys
 import time
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed, wait
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import aehrl_core as ae
+from aehrl_core import demo_jobs
+from aehrl_core.cli.experiment import runs_url
 from aehrl_core.errors import AehrlError, ArgumentError
-from aehrl_core.evaluate import plots
-from aehrl_core.evaluate.compare import compare
-from aehrl_core.evaluate.runner import evaluate, machine
+from aehrl_core.evaluate import plots, reading
+from aehrl_core.evaluate.compare import compare, load_reports
+from aehrl_core.evaluate.runner import machine
+from aehrl_core.signals import interrupt_on_sigterm
+from aehrl_core.tracking import DEFAULT_URI, Tracker, resolve_uri
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.run import parse_overrides
 
-#: (hierarchy, PPO iterations) trained in this order, every model on the same budget (the models are
-#: compared, not one trained to the end: ``aehrl train aehrl4`` alone runs 40, 20 of them the warm start)
-MODELS = (("aehrl4", 40), ("athrl4", 40), ("hrl4", 40), ("atrl", 40))
+#: the paper's four models, (hierarchy, PPO iterations), each on the same budget (the models are compared,
+#: not one trained to the end); their times at one thread beside another job: docs/demo.md
+MODELS = (("aehrl4", 12), ("athrl4", 12), ("hrl4", 12), ("atrl", 12))
+#: the lead planner (the README's model, docs/training.md "Whole-plan options"), (hierarchy, iterations): the
+#: iterations whose training loop takes as long as the paper's models' loops take on average (docs/demo.md)
+LEAD: tuple[str, int] | None = ("wp1", 110)
+SEARCH_BUDGET = 1000  #: local search's simulator calls per plan: its 100 plans take about as long as a training
 BASELINES = ("random", "greedy", "local_search")
-SEARCH_BUDGET = 8000  #: local search's simulator calls per plan
-#: the first model's test-time contender: 8 copies x 4 plans, then local search for an eighth of its budget
-#: (issue 13's bar: local search's score in an eighth of its time)
-HYBRID = "+aug8+samples4+polish{calls}"
 EPISODES = 100
 SCENARIO = "setting_a"  #: the paper's setting (a); ``--scenario setting_a_30min`` gives it a deadline
+LABELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL", "wp1": "WP1"}
+JOBS = 2  #: jobs at a time, one core each
+#: every job's process: one core (torch on one thread, the simulator in the job's own process)
+ONE_CORE = {"threads": 1, "workers": 0}
+#: the jobs that start first, longest first (the others follow as workers come free): docs/demo.md has their times
+ORDER = ("aehrl4", "athrl4", "baselines", "wp1", "hrl4", "atrl")
+STOP_WAIT_S = 60  #: how long an interrupted job may take to save its last iteration
 
 
-def _train(name: str, iterations: int, out: Path, scenario: str, seed: int, quiet: bool, overrides: dict) -> Path:
-    run_dir = out / "runs" / ae.load_scenario(scenario).name / name
+@dataclass
+class Job:
+    """A model's training and evaluation, or the baselines' evaluation: steps run one after another in a worker."""
+
+    label: str
+    steps: list[demo_jobs.Step]
+    note: str = ""  #: what was skipped (already trained, already evaluated)
+    times: dict[str, float] = field(default_factory=dict)
+
+
+def _label(name: str) -> str:
+    """A bundled hierarchy's model name (its file's ``name:``), as the table prints it."""
+    return LABELS.get(name, name)
+
+
+def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namespace, overrides: dict
+                ) -> tuple[demo_jobs.Step | None, str]:
+    """The training of a model: none where it is trained already, a resume where it was interrupted."""
     if (run_dir / ck.STATE).is_file():
         state = ck.load_tensors(run_dir / ck.STATE)
         done = int(state["trainer"]["iteration"])
         if done >= iterations and json.loads(state["run"]).get("best"):
-            print(f"  {name}: already trained ({done} iterations) in {run_dir}")
-            return run_dir
-        print(f"  {name}: resuming at iteration {done}")
-        ae.train_model(resume=run_dir, iterations=iterations, progress=not quiet)  # with its own settings
-    else:
-        shutil.rmtree(run_dir, ignore_errors=True)  # a run killed before its first checkpoint has nothing to keep
-        ae.train_model(name, scenario, iterations=iterations, seed=seed, out=run_dir, progress=not quiet,
-                       overrides=overrides)
-    return run_dir
+            return None, f"already trained ({done} iterations)"
+        return ("train", {"resume": str(run_dir), "iterations": iterations, "progress": False}), \
+            f"resumed at iteration {done}"
+    shutil.rmtree(run_dir, ignore_errors=True)  # a run killed before its first checkpoint has nothing to keep
+    return ("train", {"hierarchy": name, "scenario": args.scenario, "iterations": iterations, "seed": args.seed,
+                      "out": str(run_dir), "overrides": overrides, "progress": False}), ""
 
 
-def _evaluated_before(path: Path, checkpoints: list[str], baselines: list[str], args: argparse.Namespace
-                      ) -> dict | None:
-    """The report at ``path`` when it holds exactly these contenders on these contexts and every model's
-    weights are older than it (a model trained further since has to be evaluated again); else None."""
+def _evaluated(path: Path, specs: list[str], args: argparse.Namespace) -> bool:
+    """Whether the report at ``path`` holds exactly these contenders on these contexts, and every model's weights
+    are older than it (a model trained further since has to be evaluated again)."""
     if not path.is_file():
-        return None
+        return False
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(c, None, 0) for c in checkpoints] + [(checkpoints[0], None, _hybrid_calls(args))] + \
-        [(b.partition("@")[0], int(b.partition("@")[2] or 0) or None, 0) for b in baselines]
+    wanted = [(spec.partition("@")[0], int(spec.partition("@")[2] or 0) or None) for spec in specs]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
-            [(c["source"], c["budget"], c.get("polish", 0)) for c in report.get("contenders", [])] != wanted:
-        return None
+            [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
+        return False
     written = path.stat().st_mtime_ns
-    if any((Path(c) / ck.WEIGHTS).stat().st_mtime_ns > written for c in checkpoints):
-        return None
-    return {**report, "path": str(path)}
+    return not any((Path(spec) / ck.WEIGHTS).stat().st_mtime_ns > written for spec in specs
+                   if (Path(spec) / ck.WEIGHTS).is_file())
 
 
-def _hybrid_calls(args: argparse.Namespace) -> int:
-    """The hybrid's local-search simulations: an eighth of ``--search-budget``."""
-    return max(1, args.search_budget // 8)
+def _evaluate_step(specs: list[str], path: Path, args: argparse.Namespace) -> demo_jobs.Step:
+    return ("evaluate", {"specs": specs, "scenario": args.scenario, "episodes": args.episodes, "seed": args.seed,
+                         "out": str(path), "workers": 0, "progress": False})
+
+
+def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict) -> tuple[list[Job], list[str], list[Path]]:
+    """The jobs, in the order they start (:data:`ORDER`); the models' run folders; every evaluation report."""
+    out = Path(args.out)
+    jobs, runs, reports = {}, [], []
+    for name, iterations in [*MODELS, *([LEAD] if LEAD else [])]:
+        budget = args.iterations or max(1, round(iterations * args.scale))
+        run_dir = out / "runs" / setting / name
+        report = out / "evaluations" / f"{setting}-{name}.json"
+        runs.append(str(run_dir))
+        reports.append(report)
+        train, note = _train_step(name, budget, run_dir, args, overrides)
+        steps = [train] if train else []
+        if train or not _evaluated(report, [str(run_dir)], args):
+            steps.append(_evaluate_step([str(run_dir)], report, args))
+        else:
+            note += ", already evaluated"
+        jobs[name] = Job(_label(name), steps, note)
+    baselines = [f"{b}@{args.search_budget}" if b == "local_search" else b for b in BASELINES]
+    report = out / "evaluations" / f"{setting}-baselines.json"
+    reports.append(report)
+    done = _evaluated(report, baselines, args)
+    jobs["baselines"] = Job("baselines (" + ", ".join(baselines).replace("random", "RA") + ")",
+                            [] if done else [_evaluate_step(baselines, report, args)],
+                            "already evaluated" if done else "")
+    first = [jobs.pop(name) for name in ORDER if name in jobs]
+    return first + list(jobs.values()), runs, reports
+
+
+def _log(logs: Path, job: Job) -> Path:
+    return logs / f"{job.label.split(' ')[0]}.log"
+
+
+def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool) -> None:
+    """Run the jobs, ``slots`` at a time, in worker processes that live as long as this call (aehrl_core.demo_jobs:
+    Ctrl-C here is passed on to the workers once, and each running job saves its last iteration or context).
+    ``quiet``: no line as each job ends (the times are printed at the end all the same)."""
+    for job in jobs:
+        if not job.steps:
+            print(f"  {job.label}: {job.note}")
+    todo = [job for job in jobs if job.steps]
+    if not todo:
+        return
+    pool = ProcessPoolExecutor(min(slots, len(todo)), mp_context=multiprocessing.get_context("spawn"),
+                               initializer=demo_jobs.start_worker)
+    running: dict[Future, Job] = {}
+    try:
+        for job in todo:
+            running[pool.submit(demo_jobs.run, job.steps, str(_log(logs, job)))] = job
+        for future in as_completed(running):
+            job = running[future]
+            try:
+                outcome = future.result()
+            except Exception as exc:  # noqa: BLE001 -- reported with the job's log, as one line and its tail
+                log = _log(logs, job)
+                tail = "\n".join(log.read_text(errors="replace").splitlines()[-15:]) if log.is_file() else ""
+                raise AehrlError(f"{job.label}: {type(exc).__name__}: {exc}; the end of {log}:\n{tail}") from None
+            if outcome.interrupted:
+                raise KeyboardInterrupt
+            job.times = outcome.times
+            if not quiet:
+                print(f"  {job.label}: {job.note + '; ' if job.note else ''}"
+                      + ", ".join(f"{w} {s:.0f} s" for w, s in job.times.items()), flush=True)
+    except BaseException:
+        _stop(pool, running)
+        raise
+    pool.shutdown()
+
+
+def _stop(pool: ProcessPoolExecutor, running: dict[Future, Job]) -> None:
+    """Ctrl-C each worker once, let the running jobs save their work, then end the pool (kill what still runs)."""
+    for future in running:
+        future.cancel()
+    workers = multiprocessing.active_children()
+    for worker in workers:
+        try:
+            os.kill(worker.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
+    wait([f for f in running if not f.cancelled()], timeout=STOP_WAIT_S)
+    for worker in multiprocessing.active_children():
+        worker.kill()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -92,16 +205,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=EPISODES)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every training budget (e.g. 0.1 to try it)")
     parser.add_argument("--iterations", type=int, metavar="N",
-                        help="PPO iterations of every model (default: 40 each, times --scale)")
+                        help=f"PPO iterations of every model (default: {MODELS[0][1]} each for the paper's models, "
+                             f"{LEAD[1] if LEAD else 0} for the lead planner, times --scale)")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                         help="override a trainer setting of every model, as aehrl train --set does "
                              "(e.g. --set batch_contexts=16); a resumed run keeps its own")
     parser.add_argument("--search-budget", type=int, default=SEARCH_BUDGET, metavar="CALLS",
                         help=f"local search's simulator calls per plan (default: {SEARCH_BUDGET})")
+    parser.add_argument("--jobs", type=int, default=JOBS, metavar="N",
+                        help=f"trainings and evaluations at a time, one core each (default: {JOBS})")
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     try:
-        return _run(args)
+        with interrupt_on_sigterm():
+            return _run(args)
     except AehrlError as exc:
         print(f"demo: {exc}", file=sys.stderr)
         return 2
@@ -111,10 +228,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    for flag, value in (("--iterations", args.iterations), ("--search-budget", args.search_budget)):
+    start = time.time()
+    for flag, value in (("--iterations", args.iterations), ("--search-budget", args.search_budget),
+                        ("--jobs", args.jobs)):
         if value is not None and value < 1:
             raise ArgumentError(f"{flag} must be at least 1, got {value}")
-    overrides = parse_overrides(args.set)
+    overrides = {**ONE_CORE, **parse_overrides(args.set)}
     out = Path(args.out)
     # the paper's comparison: every network trained by PPO alone on the same budget (the bundled hierarchies'
     # warm start would take the demo far past its time); with --set imitation.iterations=N its teacher plans,
@@ -123,38 +242,54 @@ def _run(args: argparse.Namespace) -> int:
         overrides["imitation.iterations"] = 0
     overrides.setdefault("imitation.cache", str(out / "teacher"))
     setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
-    start = time.time()
+    uri = resolve_uri(None)
     info = machine()
     print(f"aehrl demo on {info['cpus']} CPU(s), {info['processor']}, load average {info['load_average']}")
-    print(f"1/3 training on {setting} (MLflow store: {os.environ.get('MLFLOW_TRACKING_URI', 'sqlite:///mlflow.db')})")
-    checkpoints = []
-    for name, iterations in MODELS:
-        t0 = time.time()
-        budget = args.iterations or max(1, round(iterations * args.scale))
-        checkpoints.append(str(_train(name, budget, out, args.scenario, args.seed, args.quiet, overrides)))
-        print(f"  {name}: {time.time() - t0:.0f} s")
-    baselines = [f"{b}@{args.search_budget}" if b == "local_search" else b for b in BASELINES]
-    path = out / f"evaluation-{setting}.json"
-    report = _evaluated_before(path, checkpoints, baselines, args)
-    if report is not None:
-        print(f"2/3 already evaluated on {args.episodes} unseen contexts of {setting}: {path} (delete it to "
-              "evaluate again)")
-    else:
-        print(f"2/3 evaluating on {args.episodes} unseen contexts of {setting}")
-        hybrid = checkpoints[0] + HYBRID.format(calls=_hybrid_calls(args))
-        report = evaluate([*checkpoints, hybrid, *baselines], args.scenario, episodes=args.episodes, seed=args.seed,
-                          out=path, progress=not args.quiet)
-    print("3/3 comparison")
+    phases: list[tuple[str, float]] = []
+    t0 = time.time()
+    experiment = Tracker(uri).experiment_id  # made here, once: two jobs at once would both migrate a new store
+    phases.append(("MLflow store ready", time.time() - t0))
+    print(f"1/3 training and evaluating on {setting}, {args.jobs} jobs at a time (one core each; their output: "
+          f"{out / 'logs'}/)")
+    jobs, runs, reports = plan_jobs(args, setting, overrides)
+    t0 = time.time()
+    run_jobs(jobs, args.jobs, out / "logs", args.quiet)
+    phases.append((f"training and evaluation, {args.jobs} at a time", time.time() - t0))
+    print("2/3 comparison")
+    t0 = time.time()
     folder = out / f"comparison-{setting}"
-    done = compare([report["path"]], folder)[setting]
+    compare([str(p) for p in reports], folder)
+    contenders = load_reports([str(p) for p in reports])[setting]["contenders"]
+    phases.append(("comparison (tests, table, charts)", time.time() - t0))
+    lead = _label(LEAD[0]) if LEAD else reading.PAPER
     print()
-    print(done["markdown"])
-    pictures = _pictures(out, checkpoints[0], setting, args.seed)
-    print(f"files: {', '.join(done['files'])}")
-    print(f"pictures: {', '.join(str(p) for p in pictures)}")
-    print(f"training curves: {out}/runs/{setting}/*/curve.png; MLflow UI: `aehrl ui` (runs tagged "
-          f"aehrl.setting={setting})")
-    print(f"demo finished in {(time.time() - start) / 60:.1f} min")
+    print(reading.table(contenders, lead=lead, setting=setting))
+    print(reading.planning_times(contenders))
+    print()
+    print(reading.wrapped(reading.reading(contenders, lead=lead)))
+    print()
+    print("3/3 pictures")
+    t0 = time.time()
+    pictures = _pictures(out, runs[0], setting, args.seed)
+    phases.append(("pictures", time.time() - t0))
+    print(f"full table:      {folder / 'comparison.md'} (and .csv)")
+    print(f"charts:          {folder / 'comparison.png'}, {folder / 'pareto.png'}")
+    print(f"pictures:        {pictures[0].parent}/: {', '.join(p.name for p in pictures)}")
+    print(f"training curves: {out}/runs/{setting}/*/curve.png")
+    if LEAD:
+        print(f"{lead} on its full budget: docs/training.md, section \"Whole-plan options\"")
+    command = "aehrl ui" if uri == DEFAULT_URI or os.environ.get("MLFLOW_TRACKING_URI") else \
+        f"aehrl ui --tracking-uri {uri}"
+    print(f"MLflow store:    {uri}; to browse its runs: `{command}` (serves "
+          f"{runs_url('http://127.0.0.1:5000', experiment)})")
+    print("where the time went (wall clock):")
+    for job in jobs:
+        if job.steps:
+            print(f"  {job.label}: " + ", ".join(f"{w} {s:.0f} s" for w, s in job.times.items()))
+    for name, seconds in phases:
+        print(f"  {name}: {seconds:.0f} s")
+    total = time.time() - start
+    print(f"demo finished in {total:.0f} s ({total / 60:.1f} min)")
     return 0
 
 

@@ -9,7 +9,7 @@ import sys
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
 from aehrl_core.signals import interrupt_on_sigterm
-from aehrl_core.tracking import check_reachable, resolve_uri, start_server, stop_server
+from aehrl_core.tracking import EXPERIMENT, Tracker, check_reachable, resolve_uri, start_server, stop_server
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -83,18 +83,26 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def add_ui(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("ui", help="start the MLflow UI on 127.0.0.1 for this project's store")
+    p = sub.add_parser("ui", help="start the MLflow UI on 127.0.0.1 for this project's store; "
+                                       "prints the page of its experiment's runs")
     p.add_argument("--tracking-uri", help="store to show (default: sqlite:///mlflow.db here)")
     p.add_argument("--port", type=int, default=5000, help="port on 127.0.0.1")
     p.set_defaults(handler=cmd_ui)
+
+
+def runs_url(server: str, experiment_id: str) -> str:
+    """The page of an experiment's runs in MLflow's UI (its home page is a GenAI welcome page, a click away)."""
+    return f"{server}/#/experiments/{experiment_id}/runs"
 
 
 def cmd_ui(args: argparse.Namespace) -> int:
     uri = resolve_uri(args.tracking_uri)
     if uri.startswith("http"):
         raise AehrlError(f"{uri} is a server already: open it in a browser")
-    proc, url = start_server(uri, port=args.port)
-    print(f"MLflow UI for {uri} at {url}  (experiment 'aehrl'; Ctrl-C stops it)", flush=True)
+    experiment = Tracker(uri).experiment_id  # made (and tagged for model training) when the store has none yet
+    proc, server = start_server(uri, port=args.port)
+    print(f"MLflow UI for {uri}: the runs of experiment '{EXPERIMENT}' at {runs_url(server, experiment)}  "
+          "(Ctrl-C stops it)", flush=True)
     # the server has its own session: SIGTERM must stop it too, not leave it running without us
     with interrupt_on_sigterm():
         try:

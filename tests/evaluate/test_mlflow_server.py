@@ -1,7 +1,7 @@
 """A real MLflow server: training and evaluation runs, their metrics and artifacts, read back over REST.
 
-Also ``aehrl ui --port P``: it answers on that port and stops (server included) when its process
-group gets SIGTERM.
+Also ``aehrl ui --port P``: it prints the page of the experiment's runs, answers on that port and stops (server
+included) when its process group gets SIGTERM.
 """
 
 from __future__ import annotations
@@ -164,10 +164,16 @@ def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_
                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         line = ui.stdout.readline()  # printed once the server answers (or an error, and the ui exits)
-        assert f"at {url}" in line, line + ui.stdout.read() if ui.poll() is not None else line
+        assert f"at {url}/#/experiments/" in line, line + ui.stdout.read() if ui.poll() is not None else line
         assert answers(url)
-        experiments = post(url, "/api/2.0/mlflow/experiments/search", {"max_results": 10})
-        assert "experiments" in experiments
+        # the page it prints is the runs of the project's experiment (made if the store had none), not MLflow's
+        # home page (its GenAI welcome page)
+        page = line.split(" at ")[1].split()[0]
+        experiment = get(url, "/api/2.0/mlflow/experiments/get-by-name", experiment_name="aehrl")["experiment"]
+        assert page == f"{url}/#/experiments/{experiment['experiment_id']}/runs"
+        assert {t["key"]: t["value"] for t in experiment["tags"]}["mlflow.experimentKind"] == "custom_model_development"
+        with urllib.request.urlopen(page.partition("#")[0], timeout=30) as reply:  # the UI's page itself
+            assert reply.status == 200 and b"<html" in reply.read().lower()
     finally:
         if ui.poll() is None:
             os.killpg(ui.pid, signal.SIGTERM)
