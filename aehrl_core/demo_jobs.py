@@ -77,8 +77,8 @@ def run(steps: list[Step], log: str) -> Outcome:
     """Run a job's steps in order in this worker; Ctrl-C ends it with ``interrupted`` (its work saved), not an error."""
     import torch  # defers torch: imported in the worker, after start_worker has set its threads
 
-    import aehrl_core as ae
-    from aehrl_core.evaluate.runner import evaluate
+    import aehrl_core as ae  # defers torch: aehrl_core imports it, after the threads are set
+    from aehrl_core.evaluate.runner import evaluate  # defers torch: as above
 
     torch.set_num_threads(1)
     outcome = Outcome()

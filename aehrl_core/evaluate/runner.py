@@ -184,7 +184,11 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
     report = _report(scenario, seed, episodes, results)
     dump_data(report, out)
     if tracking:
-        log_evaluation(report, out, scenario, tracking_uri)
+        try:
+            log_evaluation(report, out, scenario, tracking_uri)
+        except BaseException:  # the report marks a finished and logged evaluation; a rerun rebuilds it from the parts
+            out.unlink(missing_ok=True)
+            raise
     _remove_parts(out, results, scenario, seed)
     report["path"] = str(out)
     return report

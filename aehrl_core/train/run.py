@@ -224,7 +224,8 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
             status = "FINISHED"
             _finish(out, meta, state, tracker)
         except KeyboardInterrupt:
-            status = "KILLED"
+            if status != "FINISHED":  # stopped while logging a finished run's artifacts: its training is complete
+                status = "KILLED"
             if snapshot is not None:  # keep every finished iteration
                 _write_checkpoint(out, tracker, logged, *snapshot)
             raise KeyboardInterrupt from None
