@@ -148,7 +148,8 @@ class HierarchicalPolicy(nn.Module):
                 a_pre = ref if a_pre is None else a_pre + ref
             enc = option.encoder(x, a_pre, return_attention=return_attention)
             given = {f.name: actions[f.name] for f in option.fields} if actions is not None else None
-            if shared and option.shares_repeats:  # one distribution per context (a non-autoregressive policy)
+            once = shared and option.shares_repeats  # one distribution per context (a non-autoregressive policy)
+            if once:
                 out = option.policy(enc.c, enc.c_w, own.task_xy, given, plan=plan, greedy=greedy, generator=generator,
                                     reference=own.reference, repeat=repeat)
             if shared:
@@ -156,7 +157,7 @@ class HierarchicalPolicy(nn.Module):
                                  enc.c_w.repeat_interleave(repeat, 0),
                                  {a: t.repeat_interleave(repeat, 0) for a, t in enc.attention.items()}
                                  if enc.attention is not None else None)
-            if not (shared and option.shares_repeats):
+            if not once:
                 extra = {"reference": full.reference} if self.reference else {}
                 out = option.policy(enc.c, enc.c_w, full.task_xy, given, plan=plan, greedy=greedy,
                                     generator=generator, **extra)

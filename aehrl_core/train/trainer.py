@@ -32,6 +32,17 @@ from aehrl_core.train.rollout import Job, Scorer
 REFERENCE_CACHE = 20_000  #: reference plans kept per trainer (a pool's are computed once)
 
 
+def _cached(cache: dict, keys, make) -> list:
+    """``cache[k]`` for each key, ``make(missing keys)`` filling the keys it lacks (emptied when it would outgrow
+    :data:`REFERENCE_CACHE`)."""
+    missing = [k for k in dict.fromkeys(keys) if k not in cache]
+    if missing:
+        if len(cache) + len(missing) > REFERENCE_CACHE:
+            cache.clear()
+        cache.update(zip(missing, make(missing)))
+    return [cache[k] for k in keys]
+
+
 def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
     """Mean entropy of an option's attention rows as a fraction of ``log F`` (1: uniform, 0: one token).
     Shapes: maps[attribute] (B, H, n_a, F)."""
@@ -76,33 +87,26 @@ class PPOTrainer:
         keys = [("train", self.seed, (it * b + n) % pool if pool else it * b + n) for n in range(b)]
         if not pool:
             return keys, [self.scenario.context(*k) for k in keys]
-        for k in keys:  # a pool's contexts are drawn once
-            if k not in self._pool:
-                self._pool[k] = self.scenario.context(*k)
-        return keys, [self._pool[k] for k in keys]
+        return keys, _cached(self._pool, keys, lambda todo: [self.scenario.context(*k) for k in todo])
 
     def batch(self, keys, contexts) -> ContextBatch:
         """The policy's batch for these contexts; a reference plan's are computed once per context, in the workers."""
-        if self.config.context_pool:  # a pool's contexts become tensors once
-            missing = [(k, c) for k, c in zip(keys, contexts) if k not in self._rows]
-            if missing:
-                if len(self._rows) + len(missing) > REFERENCE_CACHE:
-                    self._rows.clear()
-                fresh = self._fresh_batch([k for k, _ in missing], [c for _, c in missing])
-                self._rows.update((k, fresh.index(slice(n, n + 1))) for n, (k, _) in enumerate(missing))
-            return ContextBatch.cat([self._rows[k] for k in keys])
-        return self._fresh_batch(keys, contexts)
+        if not self.config.context_pool:
+            return self._fresh_batch(keys, contexts)
+        given = dict(zip(keys, contexts))
+
+        def rows(todo):  # a pool's contexts become tensors once
+            fresh = self._fresh_batch(todo, [given[k] for k in todo])
+            return [fresh.index(slice(n, n + 1)) for n in range(len(todo))]
+
+        return ContextBatch.cat(_cached(self._rows, keys, rows))
 
     def _fresh_batch(self, keys, contexts) -> ContextBatch:
         name = self.policy.reference
         if not name:
             return ContextBatch.from_contexts(self.scenario, contexts)
-        missing = [k for k in dict.fromkeys(keys) if k not in self._references]
-        if missing:
-            if len(self._references) + len(missing) > REFERENCE_CACHE:
-                self._references.clear()
-            self._references.update(zip(missing, self.scorer.references(missing, name)))
-        return self.policy.batch(contexts, [self._references[k] for k in keys])
+        refs = _cached(self._references, keys, lambda todo: self.scorer.references(todo, name))
+        return self.policy.batch(contexts, refs)
 
     def _rewards(self, keys, choices, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(reward, expected-or-sampled score, makespan) per plan."""
