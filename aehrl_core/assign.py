@@ -222,10 +222,14 @@ class TrainedPolicy:
         scores = [-math.inf] * len(contexts)
         current = [r.choice for r in refs]
         self.trace = [[r.score] for r in refs]
+        flat = [t for ts in plans for t in ts]
+        # each copy compiled once for every pass (the identity copy is the context itself)
+        copied = [compiled[n // augment] if t == (0, None) else self.scenario.compile(c)
+                  for n, (c, t) in enumerate(zip(copies, flat))]
         gen = torch.Generator().manual_seed(seed)
         for _ in range(passes):
-            references = [describe(self.scenario, copy, map_forward(self.scenario, current[n // augment], t))
-                          for n, (copy, t) in enumerate(zip(copies, [t for ts in plans for t in ts]))]
+            references = [describe(self.scenario, copy, map_forward(self.scenario, current[n // augment], t), k)
+                          for n, (copy, t, k) in enumerate(zip(copies, flat, copied))]
             batch = self.policy.batch(copies, references)
             with torch.no_grad():
                 greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
