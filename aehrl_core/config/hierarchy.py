@@ -121,15 +121,19 @@ class HierarchyConfig(StrictModel):
                 raise LocatedValueError(("options", n, "encoder", "heads"),
                                         f"{heads} heads do not divide the embedding width d={self.embedding.d}: "
                                         f"use a divisor of {self.embedding.d} or set head_dim")
-            resolve(option.policy, plugins.policies, ("options", n, "policy"))
+            policy_cls, _ = resolve(option.policy, plugins.policies, ("options", n, "policy"))
+            reads_reference = getattr(policy_cls, "reads_reference", False)
             uses = getattr(encoder, "uses_predecessors", False)
+            if self.reference is None and reads_reference:
+                raise LocatedValueError(("options", n, "policy", "type"),
+                                        f"policy '{option.policy.type}' decodes against a reference plan and this "
+                                        "hierarchy has none (add e.g. `reference: greedy`)")
             if self.reference is not None:
                 if not uses:
                     raise LocatedValueError(("options", n, "encoder", "type"),
                                             f"'{option.encoder.type}' cannot read the reference plan: with a "
                                             "reference every option's encoder takes A_pre (hca)")
-                policy_cls, _ = resolve(option.policy, plugins.policies, ("options", n, "policy"))
-                if not getattr(policy_cls, "reads_reference", False):
+                if not reads_reference:
                     readers = [name for name in plugins.policies.names()
                                if getattr(plugins.policies.get(name), "reads_reference", False)]
                     raise LocatedValueError(("options", n, "policy", "type"),

@@ -121,6 +121,8 @@ CASES = {
     "reference_cross_attention.yaml": (7, 21, "options[0].encoder.type", ["'cross_attention' cannot read the "
                                                                           "reference plan"]),
     "passes_without_reference.yaml": (3, 9, "passes", ["passes need a reference"]),
+    "nar_without_reference.yaml": (9, 13, "options[0].policy.type", ["policy 'nar' decodes against a reference "
+                                                                     "plan", "add e.g. `reference: greedy`"]),
 }
 
 
@@ -139,6 +141,14 @@ def test_a_broken_file_raises_a_positioned_config_error(name, plugins):
     for fragment in fragments:
         assert fragment in err.message
     assert str(err).startswith(f"{path}:{line}:{column} {key}: ")
+
+
+def test_a_policy_needs_a_reference_because_it_reads_one_not_by_its_name(plugins, monkeypatch):
+    """The rule follows the policy class's ``reads_reference``: a plugin's policy that declares it is refused
+    the same way, and nar without it would load."""
+    monkeypatch.setattr(plugins.policies.get("nar"), "reads_reference", False)
+    config = load_hierarchy(BROKEN / "nar_without_reference.yaml", plugins=plugins)
+    assert config.reference is None and config.options[0].policy.type == "nar"
 
 
 def cli_in_process(*args: str) -> subprocess.CompletedProcess:
