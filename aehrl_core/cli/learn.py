@@ -17,14 +17,15 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                        epilog="examples:\n  aehrl train wp1   # the lead planner: whole-plan options on greedy's "
                               "plan, about 17 min\n"
                               "  aehrl train aehrl4 --scenario setting_a --iterations 200\n"
-                              "  aehrl train --resume runs/WP1-setting_a-s0\n"
-                              "  aehrl train aehrl4 --scenario setting_b --init runs/AeHRL4-setting_a-s0")
+                              "  aehrl train --resume runs/wp1-setting_a-s0\n"
+                              "  aehrl train aehrl4 --scenario setting_b --init runs/aehrl4-setting_a-s0")
     p.add_argument("hierarchy", metavar="HIERARCHY", nargs="?",
                    help="hierarchy file or name (wp1, aehrl4, hrl3, atrl, ...)")
     p.add_argument("--scenario", default="setting_a", help="scenario file or name (default: setting_a)")
     p.add_argument("--iterations", type=int, help="PPO iterations (overrides the hierarchy's trainer block)")
     p.add_argument("--seed", type=int, default=0, help="run seed: contexts, sampling and shuffles all derive from it")
-    p.add_argument("--out", metavar="DIR", help="output directory (default: runs/<model>-<setting>-s<seed>)")
+    p.add_argument("--out", metavar="DIR",
+                   help="output directory (default: runs/<model in lower case>-<setting>-s<seed>)")
     p.add_argument("--tracking-uri", help="MLflow store (default: sqlite:///mlflow.db here)")
     p.add_argument("--no-tracking", action="store_true", help="do not log to MLflow")
     p.add_argument("--device", default="cpu", help="cpu, cuda or cuda:N")
@@ -37,8 +38,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=cmd_train)
 
     p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint",
-                       epilog="examples:\n  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
-                              "  aehrl assign runs/AeHRL4-setting_a-s0 contexts/000.context.json "
+                       epilog="examples:\n  aehrl assign runs/aehrl4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
+                              "  aehrl assign runs/aehrl4-setting_a-s0 contexts/000.context.json "
                               "--augment 8 --samples 4 --polish 1000")
     p.add_argument("checkpoint", metavar="CHECKPOINT",
                    help="a directory written by aehrl train, or an MLflow model URI (runs:/<run id>/model)")

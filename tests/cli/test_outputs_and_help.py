@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import stat
 import subprocess
@@ -106,6 +107,18 @@ def test_help_shows_defaults_and_names():
     text = run_cli("baseline", "--help").stdout
     assert "random, greedy, local_search" in text and "example" in text
     assert run_cli("generate", "--help").stdout.count("(default: 0)") == 1  # --start
+
+
+def test_the_example_run_folders_in_the_help_are_the_ones_train_writes():
+    from aehrl_core.config.hierarchy import load_hierarchy
+    from aehrl_core.train.run import _default_out
+
+    examples = [m for command in ("train", "assign")
+                for m in re.finditer(r"runs/(\S+)-(setting_\w)-s(\d+)", run_cli(command, "--help").stdout)]
+    assert len(examples) == 4
+    for m in examples:
+        default = _default_out(load_hierarchy(m[1]), ae.load_scenario(m[2]), int(m[3]))
+        assert m[0] == default.as_posix()
 
 
 def test_python_dash_m_aehrl_core():
