@@ -25,7 +25,7 @@ import numpy as np
 import torch
 
 import aehrl_core as ae
-from aehrl_core.models.batch import ATTRIBUTES, ContextBatch
+from aehrl_core.models.batch import ATTRIBUTES
 from aehrl_core.models.encoders.hca import AttributeAttention
 from aehrl_core.train.trainer import attention_entropy
 
@@ -74,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
         trained = ae.load_policy(run)
         scenario = trained.scenario
         contexts = list(scenario.contexts("evaluation", args.seed, args.episodes))
-        batch = ContextBatch.from_contexts(scenario, contexts)
+        batch = trained.policy.batch(contexts)  # with its reference plans, where the model has a reference
         with torch.no_grad():
             out = trained.policy(batch, greedy=True, return_attention=True)
         actions = {f: a.numpy() for f, a in out.actions.items()}

@@ -23,7 +23,6 @@ import numpy as np
 import torch
 
 import aehrl_core as ae
-from aehrl_core.models.batch import ContextBatch
 from aehrl_core.train.imitation import teach
 
 
@@ -83,7 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     contexts = [scenario.context(*k) for k in keys]
     compiled = [scenario.compile(c) for c in contexts]
     with torch.no_grad():
-        student = policy.choices(policy(ContextBatch.from_contexts(scenario, contexts), greedy=True).actions)
+        student = policy.choices(policy(policy.batch(contexts), greedy=True).actions)
     fields = list(teacher[0])
 
     def mean_score(plans) -> float:

@@ -1,12 +1,15 @@
-"""Training throughput: contexts per second through full PPO iterations, and where the time goes.
+"""Training throughput: contexts per second through full training iterations, and where the time goes.
 
     .venv/bin/python benchmarks/train.py [--settings a b c] [--iterations 3] [--model aehrl4] [--busy]
 
 Uses the hierarchy's default trainer settings (see docs/training.md; ``--set threads=1`` to try
-others). The first iteration (worker start-up) is not timed. ``--busy`` measures each setting twice,
-quiet and then with one core-bound process beside it (a Python loop, as another user's job or a
-second training would be), and prints the slowdown: the thread and worker defaults are chosen to
-keep it small.
+others). The first iteration (worker start-up) is not timed. A hierarchy with the imitation warm start
+(aehrl4: its first 20 iterations learn local search's plans) times warm-start iterations first: each kind
+of iteration gets a row of its own, with the phases its metrics name (``time/*``; ``-`` where that kind
+has no such phase), and ``--set imitation.iterations=0`` times PPO iterations alone. ``--busy`` measures
+each setting twice, quiet and then with one core-bound process beside it (a Python loop, as another
+user's job or a second training would be), and prints the slowdown: the thread and worker defaults are
+chosen to keep it small.
 """
 
 from __future__ import annotations
@@ -15,6 +18,9 @@ import argparse
 import multiprocessing
 import os
 import time
+
+#: the phases of an iteration, as its metrics name them (``time/<phase>_s``), in the table's order
+PHASES = ("teacher", "rollout", "simulate", "forward", "backward", "update")
 
 
 def _spin(stop) -> None:
@@ -25,14 +31,37 @@ def _spin(stop) -> None:
             n += 1
 
 
-def main() -> None:
+def kind(row: dict[str, float]) -> str:
+    """``imitation`` for a warm-start iteration's metrics (it logs ``imitation/*``), else ``ppo``."""
+    return "imitation" if any(key.startswith("imitation/") for key in row) else "ppo"
+
+
+def by_kind(timed: list[tuple[float, dict[str, float]]]) -> dict[str, tuple[int, float, dict[str, float]]]:
+    """Per kind of iteration, in the order first timed: how many, their mean seconds, and the mean of every
+    metric all of them logged."""
+    out = {}
+    for name in dict.fromkeys(kind(row) for _, row in timed):
+        rows = [(wall, row) for wall, row in timed if kind(row) == name]
+        keys = set.intersection(*(set(row) for _, row in rows))
+        out[name] = (len(rows), sum(w for w, _ in rows) / len(rows),
+                     {k: sum(row[k] for _, row in rows) / len(rows) for k in keys})
+    return out
+
+
+def _phase(mean: dict[str, float], phase: str) -> str:
+    value = mean.get(f"time/{phase}_s")
+    return f"{'-' if value is None else f'{value:.2f}':>9}"
+
+
+def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--settings", nargs="+", default=["a", "b", "c"])
-    parser.add_argument("--iterations", type=int, default=3)
-    parser.add_argument("--model", default="aehrl4")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--iterations", type=int, default=3, help="timed iterations after the warm-up one")
+    parser.add_argument("--model", default="aehrl4", help="hierarchy file or name")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="a trainer setting, as aehrl train --set (e.g. batch_contexts=2 for a tiny run)")
     parser.add_argument("--busy", action="store_true", help="also measure beside one core-bound process")
-    args = parser.parse_args()
+    args = parser.parse_args(argv)
 
     import torch
 
@@ -46,8 +75,8 @@ def main() -> None:
     plugins = default_plugins()
     hierarchy = load_hierarchy(hierarchy_path(args.model), plugins=plugins)
     print(f"load average before: {os.getloadavg()[0]:.2f} (other CPU work running slows torch badly)")
-    print(f"{'setting':<10}{'plans/it':>9}{'ctx/s':>8}{'plans/s':>9}{'rollout':>9}{'simulate':>9}"
-          f"{'forward':>9}{'backward':>9}  (seconds per iteration)")
+    print(f"{'setting':<10}{'kind':<11}{'plans/it':>9}{'ctx/s':>8}" + "".join(f"{p:>9}" for p in PHASES)
+          + "  (seconds per iteration)")
     for name in args.settings:
         scenario = ae.load_scenario(f"setting_{name}" if len(name) == 1 else name)
         cls, config = resolve_trainer(hierarchy.trainer.type, hierarchy.trainer.params, parse_overrides(args.set),
@@ -65,21 +94,21 @@ def main() -> None:
                     spinner.start()
                     time.sleep(1.0)  # let it take its core
                 try:
-                    rows = []
-                    t0 = time.perf_counter()
+                    timed = []
                     for _ in range(args.iterations):
-                        rows.append(trainer.iteration())
-                    wall = walls[label] = (time.perf_counter() - t0) / args.iterations
+                        t0 = time.perf_counter()
+                        row = trainer.iteration()
+                        timed.append((time.perf_counter() - t0, row))
                 finally:
                     if spinner is not None:
                         stop.set()
                         spinner.join()
-                mean = {k: sum(r[k] for r in rows) / len(rows) for k in rows[0]}
-                plans = config.batch_contexts * config.samples_per_context
-                print(f"{scenario.name + ('' if label == 'quiet' else ' +busy'):<10}{plans:>9}"
-                      f"{config.batch_contexts / wall:>8.1f}{plans / wall:>9.1f}"
-                      f"{mean['time/rollout_s']:>9.2f}{mean['time/simulate_s']:>9.2f}{mean['time/forward_s']:>9.2f}"
-                      f"{mean['time/backward_s']:>9.2f}   {wall:.2f} s/iteration")
+                walls[label] = sum(w for w, _ in timed) / len(timed)
+                for what, (count, wall, mean) in by_kind(timed).items():
+                    plans = config.batch_contexts * (config.samples_per_context if what == "ppo" else 1)
+                    print(f"{scenario.name + ('' if label == 'quiet' else ' +busy'):<10}{what:<11}{plans:>9}"
+                          f"{config.batch_contexts / wall:>8.1f}" + "".join(_phase(mean, p) for p in PHASES)
+                          + f"   {wall:.2f} s/iteration ({count} timed)")
             if args.busy:
                 print(f"{'':<10}beside one core-bound process: {walls['busy'] / walls['quiet']:.2f}x the quiet time "
                       f"(threads={config.threads}, workers={config.workers})")
