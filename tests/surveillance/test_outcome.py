@@ -46,7 +46,7 @@ def test_outcome_rows_by_hand(setting_a, example):
     assert got["tasks"][0, :4] == pytest.approx(np.array([125.0, 135.0, 135.0, 230.0]) / h, abs=1e-6)
     assert got["tasks"][2, :4] == pytest.approx(np.array([t3["arrive"], t3["capture_end"], t3["start"],
                                                           t3["end"]]) / h, abs=1e-6)
-    assert got["tasks"][:, 4] == pytest.approx([0.0, 0.0, 0.0], abs=1e-7)
+    assert got["tasks"][:, 4:6] == pytest.approx(np.zeros((3, 2)), abs=1e-7)  # no classification waits
     assert got["tasks"][:, 6] == pytest.approx([t1["p"], t2["p"], t3["p"]], abs=1e-6)
     assert got["tasks"][0, 7] == pytest.approx(2 * t1["p"] - 1, abs=1e-6)  # hard: 35 points
     assert got["tasks"][1, 7] == pytest.approx(15 * (2 * t2["p"] - 1) / 35, abs=1e-6)
@@ -65,6 +65,10 @@ def test_outcome_rows_by_hand(setting_a, example):
     assert h2[7:12] == pytest.approx([1.0, 2 / 3, 230.0 / h, (t1["p"] + t3["p"]) / 2, 0.0], abs=1e-6)
     # robots: tasks / j, return / H, first arrival / H, expected points carried / total
     assert got["robots"][:, 0] == pytest.approx([1 / 3, 2 / 3], abs=1e-7)
+    # R1 drives the 500 m back from T1 at the UGV's autonomous 6 m/s once T1's capture ends (135 s); R2 the
+    # 800 sqrt(2) m back from T3 at the UAV's 15 m/s once T3's capture ends
+    assert got["robots"][:, 1] == pytest.approx([(135.0 + 500.0 / 6.0) / h,
+                                                 (t3["capture_end"] + 800.0 * np.sqrt(2.0) / 15.0) / h], abs=1e-6)
     assert got["robots"][:, 2] == pytest.approx([125.0 / h, 185.0 / h], abs=1e-6)
     assert got["robots"][0, 3] == pytest.approx(35 * (2 * t1["p"] - 1) / 75, abs=1e-6)
 
@@ -81,6 +85,41 @@ def test_outcome_waits_are_the_queueing_ones(setting_a, example):
     assert got["tasks"][:, 4] == pytest.approx([(r.start - r.capture_end) / result.makespan for r in recs],
                                                abs=1e-6)
     assert got["tasks"][:, 4].max() > 0  # T2's classification queues behind T1's
+
+
+def test_a_queued_classification_by_hand(setting_a, example):
+    """H2 classifies all three POIs: T2's image, ready at 195 s (R2 co-driven there over [125, 185], then an
+    automatic capture of 10 s), waits for H2's classification of T1 to end at 230 s: 35 s. T2 is easy and H2
+    classifies it over [230, 265], before T3's image is ready at 312.5 s, so T3 waits for nothing and the
+    horizon is the example's. H1 classifies nothing: its longest wait is 0."""
+    context, choice, want = example
+    queued = {f: np.array(a) for f, a in choice.items()}
+    queued["detect"][1] = queued["detect"][0]  # T2 to H2, not onboard
+    got = rows(setting_a, context, queued)
+    h = want["makespan"]
+    assert got["tasks"][:, 14] == pytest.approx([h / 3600 / 4] * 3, abs=1e-7)  # the same horizon
+    assert got["tasks"][1, :4] == pytest.approx(np.array([185.0, 195.0, 230.0, 265.0]) / h, abs=1e-6)
+    assert got["tasks"][:, 4] == pytest.approx([0.0, 35.0 / h, 0.0], abs=1e-6)
+    assert got["tasks"][:, 5] == pytest.approx([0.0, np.tanh(35.0 / 600.0), 0.0], abs=1e-6)  # over ten minutes
+    assert got["humans"][:, 11] == pytest.approx([0.0, 35.0 / h], abs=1e-6)
+    assert got["humans"][1, 8] == pytest.approx(1.0)  # H2 classifies every POI
+
+
+def test_the_deadline_columns_by_hand(setting_a, example):
+    """With a 200 s deadline T2's onboard classification (ending at 195 s) scores, 5 s early: slack 5/200; T1's
+    (230 s) and T3's (437.5 s) come too late, T1's slack -30/200 and T3's -237.5/200 clipped to -1. Without
+    a deadline every POI counts as scored and the slack is 0; the other columns do not depend on it."""
+    context, choice, want = example
+    free = rows(setting_a, context, choice)
+    timed = rows(setting_a.replace(deadline_s=200.0), context, choice)
+    assert timed["tasks"][:, 12].tolist() == [0.0, 1.0, 0.0]
+    assert timed["tasks"][:, 13] == pytest.approx([-30.0 / 200.0, 5.0 / 200.0, -1.0], abs=1e-6)
+    assert want["tasks"]["T3"]["end"] - 200.0 > 200.0  # T3's slack is past -1 before the clip
+    assert free["tasks"][:, 12].tolist() == [1.0, 1.0, 1.0] and free["tasks"][:, 13].tolist() == [0.0, 0.0, 0.0]
+    other = [c for c in range(free["tasks"].shape[1]) if c not in (12, 13)]
+    np.testing.assert_array_equal(timed["tasks"][:, other], free["tasks"][:, other])
+    for kind in ("humans", "robots"):
+        np.testing.assert_array_equal(timed[kind], free[kind])
 
 
 def test_outcome_is_invariant_to_renaming_ids(setting_a, example):
