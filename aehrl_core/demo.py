@@ -21,13 +21,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import multiprocessing
 import os
 import shutil
 import signal
 import sys
+import threading
 import time
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed, wait
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,8 +40,8 @@ from aehrl_core.errors import AehrlError, ArgumentError
 from aehrl_core.evaluate import plots, reading
 from aehrl_core.evaluate.compare import compare, load_reports
 from aehrl_core.evaluate.runner import machine
-from aehrl_core.signals import interrupt_on_sigterm
-from aehrl_core.tracking import DEFAULT_URI, Tracker, resolve_uri
+from aehrl_core.signals import stop_requests
+from aehrl_core.tracking import DEFAULT_URI, TAG_EVALUATION_ID, TAG_MODEL, Tracker, resolve_uri
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.run import parse_overrides
 
@@ -60,6 +62,7 @@ ONE_CORE = {"threads": 1, "workers": 0}
 #: the jobs that start first, longest first (the others follow as workers come free): docs/demo.md has their times
 ORDER = ("aehrl4", "athrl4", "baselines", "wp1", "hrl4", "atrl")
 STOP_WAIT_S = 60  #: how long an interrupted job may take to save its last iteration
+POLL_S = 0.25  #: the longest the demo waits for a job before it looks whether Ctrl-C was pressed
 
 
 @dataclass
@@ -77,13 +80,15 @@ def _label(name: str) -> str:
     return LABELS.get(name, name)
 
 
-def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namespace, overrides: dict
-                ) -> tuple[demo_jobs.Step | None, str]:
-    """The training of a model: none where it is trained already, a resume where it was interrupted."""
+def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namespace, overrides: dict,
+                tracker: Tracker) -> tuple[demo_jobs.Step | None, str]:
+    """The training of a model: none where it is finished (every iteration, its artifacts, its MLflow run ended
+    FINISHED), a resume where it was stopped short of that, a new one where it never reached a checkpoint."""
     if (run_dir / ck.STATE).is_file():
         state = ck.load_tensors(run_dir / ck.STATE)
         done = int(state["trainer"]["iteration"])
-        if done >= iterations and json.loads(state["run"]).get("best"):
+        run = json.loads(state["run"])
+        if done >= iterations and run.get("finished") and tracker.status(run["run_id"]) == "FINISHED":
             return None, f"already trained ({done} iterations)"
         return ("train", {"resume": str(run_dir), "iterations": iterations, "progress": False}), \
             f"resumed at iteration {done}"
@@ -92,9 +97,10 @@ def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namesp
                       "out": str(run_dir), "overrides": overrides, "progress": False}), ""
 
 
-def _evaluated(path: Path, specs: list[str], args: argparse.Namespace) -> bool:
-    """Whether the report at ``path`` holds exactly these contenders on these contexts, and every model's weights
-    are older than it (a model trained further since has to be evaluated again)."""
+def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: Tracker) -> bool:
+    """Whether the report at ``path`` holds exactly these contenders on these contexts, every model's weights
+    are older than it (a model trained further since has to be evaluated again), and each contender's MLflow
+    run is FINISHED."""
     if not path.is_file():
         return False
     report = json.loads(path.read_text(encoding="utf-8"))
@@ -103,8 +109,12 @@ def _evaluated(path: Path, specs: list[str], args: argparse.Namespace) -> bool:
             [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
         return False
     written = path.stat().st_mtime_ns
-    return not any((Path(spec) / ck.WEIGHTS).stat().st_mtime_ns > written for spec in specs
-                   if (Path(spec) / ck.WEIGHTS).is_file())
+    if any((Path(spec) / ck.WEIGHTS).stat().st_mtime_ns > written for spec in specs
+           if (Path(spec) / ck.WEIGHTS).is_file()):
+        return False
+    runs = tracker.search_runs(f"tags.`{TAG_EVALUATION_ID}` = '{report.get('evaluation_id')}'")
+    return sorted(r.data.tags.get(TAG_MODEL, "") for r in runs if r.info.status == "FINISHED") == \
+        sorted(c["label"] for c in report["contenders"])
 
 
 def _evaluate_step(specs: list[str], path: Path, args: argparse.Namespace) -> demo_jobs.Step:
@@ -112,7 +122,8 @@ def _evaluate_step(specs: list[str], path: Path, args: argparse.Namespace) -> de
                          "out": str(path), "workers": 0, "progress": False})
 
 
-def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict) -> tuple[list[Job], list[str], list[Path]]:
+def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict, tracker: Tracker
+              ) -> tuple[list[Job], list[str], list[Path]]:
     """The jobs, in the order they start (:data:`ORDER`); the models' run folders; every evaluation report."""
     out = Path(args.out)
     jobs, runs, reports = {}, [], []
@@ -122,9 +133,9 @@ def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict) -> tuple[
         report = out / "evaluations" / f"{setting}-{name}.json"
         runs.append(str(run_dir))
         reports.append(report)
-        train, note = _train_step(name, budget, run_dir, args, overrides)
+        train, note = _train_step(name, budget, run_dir, args, overrides, tracker)
         steps = [train] if train else []
-        if train or not _evaluated(report, [str(run_dir)], args):
+        if train or not _evaluated(report, [str(run_dir)], args, tracker):
             steps.append(_evaluate_step([str(run_dir)], report, args))
         else:
             note += ", already evaluated"
@@ -132,7 +143,7 @@ def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict) -> tuple[
     baselines = [f"{b}@{args.search_budget}" if b == "local_search" else b for b in BASELINES]
     report = out / "evaluations" / f"{setting}-baselines.json"
     reports.append(report)
-    done = _evaluated(report, baselines, args)
+    done = _evaluated(report, baselines, args, tracker)
     jobs["baselines"] = Job("baselines (" + ", ".join(baselines).replace("random", "RA") + ")",
                             [] if done else [_evaluate_step(baselines, report, args)],
                             "already evaluated" if done else "")
@@ -144,10 +155,13 @@ def _log(logs: Path, job: Job) -> Path:
     return logs / f"{job.label.split(' ')[0]}.log"
 
 
-def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool) -> None:
-    """Run the jobs, ``slots`` at a time, in worker processes that live as long as this call (aehrl_core.demo_jobs:
-    Ctrl-C here is passed on to the workers once, and each running job saves its last iteration or context).
-    ``quiet``: no line as each job ends (the times are printed at the end all the same)."""
+def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool, stop: threading.Event) -> None:
+    """Run the jobs, ``slots`` at a time, in worker processes that live as long as this call (aehrl_core.demo_jobs).
+
+    Ctrl-C or SIGTERM sets ``stop`` (:func:`~aehrl_core.signals.stop_requests`), which this loop looks at between
+    waits of at most :data:`POLL_S`: it passes the stop on to the workers once, lets each running job save its
+    last iteration or context, and raises :class:`KeyboardInterrupt`. ``quiet``: no line as each job ends (the
+    times are printed at the end all the same)."""
     for job in jobs:
         if not job.steps:
             print(f"  {job.label}: {job.note}")
@@ -160,32 +174,40 @@ def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool) -> None:
     try:
         for job in todo:
             running[pool.submit(demo_jobs.run, job.steps, str(_log(logs, job)))] = job
-        for future in as_completed(running):
-            job = running[future]
-            try:
-                outcome = future.result()
-            except Exception as exc:  # noqa: BLE001 -- reported with the job's log, as one line and its tail
-                log = _log(logs, job)
-                tail = "\n".join(log.read_text(errors="replace").splitlines()[-15:]) if log.is_file() else ""
-                raise AehrlError(f"{job.label}: {type(exc).__name__}: {exc}; the end of {log}:\n{tail}") from None
-            if outcome.interrupted:
-                raise KeyboardInterrupt
-            job.times = outcome.times
-            if not quiet:
-                print(f"  {job.label}: {job.note + '; ' if job.note else ''}"
-                      + ", ".join(f"{w} {s:.0f} s" for w, s in job.times.items()), flush=True)
+        pending = set(running)
+        while pending and not stop.is_set():
+            done, pending = wait(pending, timeout=POLL_S, return_when=FIRST_COMPLETED)
+            for future in sorted(done, key=list(running).index):
+                _finished(running[future], future, logs, quiet)
+        _stopped(stop)
     except BaseException:
         _stop(pool, running)
         raise
     pool.shutdown()
 
 
+def _finished(job: Job, future: Future, logs: Path, quiet: bool) -> None:
+    """A job's end: its times, or its error as one line and its log's tail; a job stopped by Ctrl-C stops the demo."""
+    try:
+        outcome = future.result()
+    except Exception as exc:  # noqa: BLE001 -- reported with the job's log, as one line and its tail
+        log = _log(logs, job)
+        tail = "\n".join(log.read_text(errors="replace").splitlines()[-15:]) if log.is_file() else ""
+        raise AehrlError(f"{job.label}: {type(exc).__name__}: {exc}; the end of {log}:\n{tail}") from None
+    if outcome.interrupted:
+        raise KeyboardInterrupt
+    job.times = outcome.times
+    if not quiet:
+        print(f"  {job.label}: {job.note + '; ' if job.note else ''}"
+              + ", ".join(f"{w} {s:.0f} s" for w, s in job.times.items()), flush=True)
+
+
 def _stop(pool: ProcessPoolExecutor, running: dict[Future, Job]) -> None:
-    """Ctrl-C each worker once, let the running jobs save their work, then end the pool (kill what still runs)."""
+    """Stop each worker once (SIGINT: its job saves its work), wait for the running jobs, then end the pool (kill
+    what still runs after :data:`STOP_WAIT_S`)."""
     for future in running:
         future.cancel()
-    workers = multiprocessing.active_children()
-    for worker in workers:
+    for worker in multiprocessing.active_children():
         try:
             os.kill(worker.pid, signal.SIGINT)
         except ProcessLookupError:
@@ -217,8 +239,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
     try:
-        with interrupt_on_sigterm():
-            return _run(args)
+        with stop_requests() as stop:  # Ctrl-C and SIGTERM recorded, looked at between steps: never lost
+            code = _run(args, stop)
+            _stopped(stop)
+            return code
     except AehrlError as exc:
         print(f"demo: {exc}", file=sys.stderr)
         return 2
@@ -227,12 +251,20 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
-def _run(args: argparse.Namespace) -> int:
+def _stopped(stop: threading.Event) -> None:
+    if stop.is_set():
+        raise KeyboardInterrupt
+
+
+def _run(args: argparse.Namespace, stop: threading.Event) -> int:
     start = time.time()
-    for flag, value in (("--iterations", args.iterations), ("--search-budget", args.search_budget),
-                        ("--jobs", args.jobs)):
-        if value is not None and value < 1:
-            raise ArgumentError(f"{flag} must be at least 1, got {value}")
+    for flag, value, least in (("--iterations", args.iterations, 1), ("--search-budget", args.search_budget, 1),
+                               ("--jobs", args.jobs, 1), ("--episodes", args.episodes, 2)):
+        if value is not None and value < least:
+            why = " (standard deviations and t-tests need two contexts)" if flag == "--episodes" else ""
+            raise ArgumentError(f"{flag} must be at least {least}, got {value}{why}")
+    if not (math.isfinite(args.scale) and args.scale > 0):
+        raise ArgumentError(f"--scale must be a positive number, got {args.scale:g}")
     overrides = {**ONE_CORE, **parse_overrides(args.set)}
     out = Path(args.out)
     # the paper's comparison: every network trained by PPO alone on the same budget (the bundled hierarchies'
@@ -247,13 +279,15 @@ def _run(args: argparse.Namespace) -> int:
     print(f"aehrl demo on {info['cpus']} CPU(s), {info['processor']}, load average {info['load_average']}")
     phases: list[tuple[str, float]] = []
     t0 = time.time()
-    experiment = Tracker(uri).experiment_id  # made here, once: two jobs at once would both migrate a new store
+    tracker = Tracker(uri)  # made here, once: two jobs at once would both migrate a new store
+    experiment = tracker.experiment_id
     phases.append(("MLflow store ready", time.time() - t0))
     print(f"1/3 training and evaluating on {setting}, {args.jobs} jobs at a time (one core each; their output: "
           f"{out / 'logs'}/)")
-    jobs, runs, reports = plan_jobs(args, setting, overrides)
+    jobs, runs, reports = plan_jobs(args, setting, overrides, tracker)
     t0 = time.time()
-    run_jobs(jobs, args.jobs, out / "logs", args.quiet)
+    _stopped(stop)
+    run_jobs(jobs, args.jobs, out / "logs", args.quiet, stop)
     phases.append((f"training and evaluation, {args.jobs} at a time", time.time() - t0))
     print("2/3 comparison")
     t0 = time.time()
@@ -261,6 +295,7 @@ def _run(args: argparse.Namespace) -> int:
     compare([str(p) for p in reports], folder)
     contenders = load_reports([str(p) for p in reports])[setting]["contenders"]
     phases.append(("comparison (tests, table, charts)", time.time() - t0))
+    _stopped(stop)
     lead = _label(LEAD[0]) if LEAD else reading.PAPER
     print()
     print(reading.table(contenders, lead=lead, setting=setting))
@@ -272,6 +307,7 @@ def _run(args: argparse.Namespace) -> int:
     t0 = time.time()
     pictures = _pictures(out, runs[0], setting, args.seed)
     phases.append(("pictures", time.time() - t0))
+    _stopped(stop)
     print(f"full table:      {folder / 'comparison.md'} (and .csv)")
     print(f"charts:          {folder / 'comparison.png'}, {folder / 'pareto.png'}")
     print(f"pictures:        {pictures[0].parent}/: {', '.join(p.name for p in pictures)}")

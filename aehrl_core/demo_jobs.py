@@ -38,13 +38,20 @@ def start_worker() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+_signals: list[int] = []  #: the SIGINTs this job has received
+
+
 def _first_interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the terminal's Ctrl-C and the demo's forwarded one: take one
-    raise KeyboardInterrupt
+    """The terminal's Ctrl-C and the demo's forwarded one: the first raises, those after it are only counted (a
+    second must not interrupt the save the first began)."""
+    _signals.append(signum)
+    if len(_signals) == 1:
+        raise KeyboardInterrupt
 
 
 @contextmanager
 def _interruptible() -> Iterator[None]:
+    _signals.clear()
     signal.signal(signal.SIGINT, _first_interrupt)
     try:
         yield
@@ -94,4 +101,7 @@ def run(steps: list[Step], log: str) -> Outcome:
                     outcome.times[what] = time.perf_counter() - t0
         except KeyboardInterrupt:
             outcome.interrupted = True
+    # a KeyboardInterrupt raised inside a finaliser is printed and dropped by Python, and the job goes on to its
+    # end: the signal still stops the demo
+    outcome.interrupted = outcome.interrupted or bool(_signals)
     return outcome

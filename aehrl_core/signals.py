@@ -1,4 +1,17 @@
-"""SIGTERM as Ctrl-C: a process told to stop by ``kill`` (or a cluster's scheduler) cleans up as on Ctrl-C."""
+"""Ctrl-C and SIGTERM, the same way everywhere.
+
+- :func:`interrupt_on_sigterm`: a process told to stop by ``kill`` (or a cluster's scheduler) cleans up as
+  on Ctrl-C: SIGTERM raises :class:`KeyboardInterrupt` within the block.
+- :func:`stop_requests`: a loop that waits on other processes records Ctrl-C and SIGTERM in an event and
+  looks at it between its waits, instead of having :class:`KeyboardInterrupt` raised wherever the main thread
+  happens to be (inside a finaliser or a library that catches it, the exception would be lost).
+- :func:`deferred_interrupts`: a few steps that must happen together (start an MLflow run and record its id,
+  end a run and mark it finished, remove an evaluation's parts) are not cut in the middle: Ctrl-C or
+  SIGTERM during the block is remembered and raised as :class:`KeyboardInterrupt` once the block is done.
+
+Only the main thread may set a handler (CPython's rule), and only POSIX has SIGTERM to catch: elsewhere the
+blocks run as they are.
+"""
 
 from __future__ import annotations
 
@@ -8,19 +21,36 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM stopped the work, its finished part saved; ``resume`` is the command line that goes on
+    (None: running the same command again does)."""
+
+    def __init__(self, resume: str | None = None) -> None:
+        super().__init__(resume or "")
+        self.resume = resume
+
+
+def interrupted_message(exc: BaseException) -> str:
+    """What a command prints when Ctrl-C stopped it: how to go on."""
+    resume = getattr(exc, "resume", None)
+    return f"interrupted; resume it with `{resume}`" if resume else "interrupted; run it again to resume"
+
+
+_deferring = False  #: a deferred block is open in this process (the main thread's; nested blocks join it)
+
 
 def _interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
     raise KeyboardInterrupt
 
 
+def _can_handle() -> bool:
+    return os.name == "posix" and threading.current_thread() is threading.main_thread()
+
+
 @contextmanager
 def interrupt_on_sigterm() -> Iterator[None]:
-    """Within the block SIGTERM raises :class:`KeyboardInterrupt`; the previous handler is back after it.
-
-    Only the main thread may set a handler (CPython's rule), and only POSIX has SIGTERM to catch: elsewhere
-    the block runs as it is.
-    """
-    if os.name != "posix" or threading.current_thread() is not threading.main_thread():
+    """Within the block SIGTERM raises :class:`KeyboardInterrupt`; the previous handler is back after it."""
+    if not _can_handle():
         yield
         return
     previous = signal.signal(signal.SIGTERM, _interrupt)
@@ -28,3 +58,50 @@ def interrupt_on_sigterm() -> Iterator[None]:
         yield
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+@contextmanager
+def deferred_interrupts() -> Iterator[None]:
+    """Run the block to its end whatever SIGINT or SIGTERM arrives; then raise :class:`KeyboardInterrupt` if
+    one did (and the handler before the block would have been called: an ignored signal stays ignored).
+
+    The block must be short (it holds Ctrl-C back) and end on its own. An exception from the block itself
+    wins over the remembered signal."""
+    global _deferring
+    if not _can_handle() or _deferring:
+        yield
+        return
+    seen: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: seen.append(signum))  # noqa: ARG005
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    _deferring = True
+    try:
+        yield
+    finally:
+        _deferring = False
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    for sig in seen:
+        handler = previous[sig]
+        if handler not in (signal.SIG_IGN, None):
+            if callable(handler):
+                handler(sig, None)  # KeyboardInterrupt from Python's default, or the caller's own handler
+            else:  # SIG_DFL: what the signal would have done (SIGINT's default is Python's, so this is SIGTERM)
+                os.kill(os.getpid(), sig)
+
+
+@contextmanager
+def stop_requests() -> Iterator[threading.Event]:
+    """Within the block SIGINT and SIGTERM set the event it yields (and raise nothing); the previous handlers
+    are back after it. Where handlers cannot be set the event is never set: Ctrl-C acts as before."""
+    stop = threading.Event()
+    if not _can_handle():
+        yield stop
+        return
+    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set())  # noqa: ARG005
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield stop
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)

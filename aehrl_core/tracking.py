@@ -45,6 +45,7 @@ TAG_PARENT = "mlflow.parentRunId"  #: never set by aehrl: a child run is collaps
 TAG_KIND, TAG_MODEL, TAG_SETTING, TAG_SEED = "aehrl.kind", "aehrl.model", "aehrl.setting", "aehrl.seed"
 TAG_OUT = "aehrl.out"  #: a training run's output folder
 TAG_EVAL_SEED, TAG_EPISODES, TAG_CONTENDER = "aehrl.eval_seed", "aehrl.episodes", "aehrl.contender"
+TAG_EVALUATION_ID = "aehrl.evaluation_id"  #: one evaluation's runs (its report's ``evaluation_id``)
 TAG_TRAIN_RUN_ID, TAG_TRAIN_SETTING = "aehrl.train_run_id", "aehrl.train_setting"
 TAG_SWEEP, TAG_CELL = "aehrl.sweep", "aehrl.cell"  #: a sweep cell's runs
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -211,6 +212,15 @@ class Tracker:
     def resume(self, run_id: str) -> None:
         self.run_id = run_id
         self.client.update_run(run_id, status="RUNNING")
+
+    def status(self, run_id: str) -> str | None:
+        """A run's MLflow status (``FINISHED``, ``RUNNING``, ``KILLED``, ...); None where the store has no such
+        run or it was deleted."""
+        try:
+            run = self.client.get_run(run_id)
+        except Exception:  # noqa: BLE001 -- MlflowException: not in this store
+            return None
+        return None if run.info.lifecycle_stage == "deleted" else run.info.status
 
     def log_params(self, params: Mapping[str, Any]) -> None:
         from mlflow.entities import Param

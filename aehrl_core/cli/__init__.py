@@ -13,6 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from aehrl_core.errors import AehrlError
+from aehrl_core.signals import interrupted_message
 from aehrl_core.version import __version__
 
 #: command modules, in the order ``aehrl --help`` lists them
@@ -101,8 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"aehrl {args.command}: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"aehrl {args.command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"aehrl {args.command}: {interrupted_message(exc)}", file=sys.stderr)
         return 130
 
 

@@ -17,7 +17,9 @@ import json
 import multiprocessing
 import os
 import platform
+import sys
 import time
+import uuid
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -34,12 +36,15 @@ from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.logging import log_evaluation
 from aehrl_core.evaluate.stats import mean_std
-from aehrl_core.files import dump_data
+from aehrl_core.files import atomic_write, dump_data
 from aehrl_core.plugins import default_plugins
+from aehrl_core.signals import deferred_interrupts
 
 FORMAT = "aehrl-evaluation/1"
 LABELS = {"random": "RA"}
 METRICS = ("expected", "normalised", "sampled", "makespan", "seconds")
+ID_FILE = "evaluation_id"  #: in ``OUT.parts/``: the id of the evaluation those parts belong to
+ANNOUNCE_S = 60.0  #: a contender expected to take longer than this says so before it goes on
 
 
 @dataclass
@@ -166,7 +171,7 @@ def _learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: lis
 
 
 def _parts_file(out: Path, contender: Contender, scenario: Scenario, seed: int) -> Path:
-    return out.with_name(out.name + ".parts") / f"{contender.key(scenario.name, seed)}.jsonl"
+    return _parts_folder(out) / f"{contender.key(scenario.name, seed)}.jsonl"
 
 
 def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, episodes: int = 500, seed: int = 0,
@@ -179,9 +184,10 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
     contenders = resolve_contenders(specs, scenario.plugins, samples=samples)
     out = Path(out) if out else Path("evaluations") / f"{scenario.name}-seed{seed}-n{episodes}.json"
     workers = min(2, os.cpu_count() or 1) if workers is None else workers
+    evaluation_id = _evaluation_id(out)
     with _BaselinePool(scenario, workers) as pool:
         results = [_evaluate_contender(c, scenario, seed, episodes, out, pool, progress) for c in contenders]
-    report = _report(scenario, seed, episodes, results)
+    report = {**_report(scenario, seed, episodes, results), "evaluation_id": evaluation_id}
     dump_data(report, out)
     if tracking:
         try:
@@ -189,9 +195,24 @@ def evaluate(specs: Sequence[str], scenario: ScenarioLike = "setting_a", *, epis
         except BaseException:  # the report marks a finished and logged evaluation; a rerun rebuilds it from the parts
             out.unlink(missing_ok=True)
             raise
-    _remove_parts(out, results, scenario, seed)
+    with deferred_interrupts():  # a report beside parts would hand them to the next evaluation written here
+        _remove_parts(out, results, scenario, seed)
     report["path"] = str(out)
     return report
+
+
+def _parts_folder(out: Path) -> Path:
+    return out.with_name(out.name + ".parts")
+
+
+def _evaluation_id(out: Path) -> str:
+    """This evaluation's id, kept in its parts folder while it is unfinished: a resumed evaluation has the id
+    it began with, so its MLflow runs are found again (:func:`aehrl_core.evaluate.logging.log_evaluation`)."""
+    path = _parts_folder(out) / ID_FILE
+    if path.is_file() and (text := path.read_text(encoding="utf-8").strip()):
+        return text
+    atomic_write(path, lambda tmp: Path(tmp).write_text(uuid.uuid4().hex + "\n", encoding="utf-8"))
+    return path.read_text(encoding="utf-8").strip()
 
 
 class _BaselinePool:
@@ -203,7 +224,7 @@ class _BaselinePool:
 
     def rows(self, contender: Contender, seed: int, todo: list[int]):
         """Yield ``(index, row)`` for a baseline: in the workers where that pays, else in this process."""
-        if self.workers > 0 and len(todo) > 4 and contender.source not in ("random",):
+        if self.parallel(contender, todo):
             if self.pool is None:
                 self.pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("spawn"),
                                                 initializer=_worker_init,
@@ -211,12 +232,38 @@ class _BaselinePool:
             return self.pool.map(_baseline_job, [(contender.source, n, seed, contender.budget) for n in todo])
         return ((n, _run_baseline(self.scenario, contender.source, n, seed, contender.budget)) for n in todo)
 
+    def parallel(self, contender: Contender, todo: list[int]) -> bool:
+        """Whether these contexts are planned in the workers (where that pays) or in this process."""
+        return self.workers > 0 and len(todo) > 4 and contender.source not in ("random",)
+
     def __enter__(self) -> _BaselinePool:
         return self
 
     def __exit__(self, *exc) -> None:
         if self.pool is not None:
             self.pool.shutdown(cancel_futures=True)
+
+
+def _baseline_rows(contender: Contender, seed: int, todo: list[int], pool: _BaselinePool):
+    """Yield ``(index, row)`` for a baseline: the first context here, timed, and (where the rest will take more
+    than :data:`ANNOUNCE_S`) how long the rest is expected to take, printed before they start."""
+    if not todo:
+        return
+    first = _run_baseline(pool.scenario, contender.source, todo[0], seed, contender.budget)
+    yield todo[0], first
+    rest = todo[1:]
+    workers = pool.workers if pool.parallel(contender, rest) else 1
+    expected = first["seconds"] * len(rest) / workers
+    if expected > ANNOUNCE_S:
+        print(f"evaluate: {contender.label} on {len(rest)} more contexts: about {_duration(expected)} "
+              f"({first['seconds']:.1f} s a plan, {workers} at a time); fewer --episodes or a smaller budget "
+              "(NAME@CALLS) is quicker", file=sys.stderr, flush=True)
+    yield from pool.rows(contender, seed, rest)
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min" if seconds < 7200 \
+        else f"{seconds / 3600:.1f} h"
 
 
 def _read_parts(parts: Path) -> dict[int, dict[str, float]]:
@@ -243,7 +290,7 @@ def _evaluate_contender(contender: Contender, scenario: Scenario, seed: int, epi
         if contender.kind == "learned":
             stream = _learned_rows(contender, scenario, seed, todo)
         else:
-            stream = pool.rows(contender, seed, todo)
+            stream = _baseline_rows(contender, seed, todo, pool)
         for n, row in stream:
             rows[n] = row
             fh.write(json.dumps({"index": n, **row}) + "\n")
@@ -268,8 +315,9 @@ def _remove_parts(out: Path, results: list[ContenderResult], scenario: Scenario,
     """The finished report replaces the contenders' parts files (and their folder, once empty)."""
     for r in results:
         _parts_file(out, r.contender, scenario, seed).unlink(missing_ok=True)
+    (_parts_folder(out) / ID_FILE).unlink(missing_ok=True)
     try:
-        out.with_name(out.name + ".parts").rmdir()
+        _parts_folder(out).rmdir()
     except OSError:
         pass
 

@@ -4,13 +4,20 @@ The loop checkpoints at every validation. Metrics reach MLflow when a checkpoint
 interrupted run (Ctrl-C, SIGTERM, even SIGKILL) never logs an iteration its resume will redo: each
 iteration is logged exactly once. Ctrl-C and SIGTERM also save the last finished iteration first and
 end the MLflow run as KILLED.
+
+A run's MLflow run and its folder begin together: the run is started, its id written to the folder's
+first checkpoint (iteration 0) and its parameters logged as one step that Ctrl-C does not cut, so every
+MLflow run this starts has a folder that resumes it. A run is *finished* when everything a finished run
+has is there: its last iteration, its ``model/`` artifact, curve and ``best/*`` metrics in MLflow, and
+the run ended FINISHED; only then does its checkpoint say ``finished``. A run stopped short of that
+(during the artifacts, or while MLflow ends it) is KILLED, and its resume does what is missing.
 """
 
 from __future__ import annotations
 
 import copy
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -28,7 +35,7 @@ from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.evaluate.plots import training_curve
 from aehrl_core.models.hierarchy import build_policy
 from aehrl_core.plugins import default_plugins
-from aehrl_core.signals import interrupt_on_sigterm
+from aehrl_core.signals import Interrupted, deferred_interrupts, interrupt_on_sigterm
 from aehrl_core.tracking import TAG_KIND, TAG_MODEL, TAG_OUT, TAG_SEED, TAG_SETTING, Tracker, flatten
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.config import PPOConfig
@@ -135,9 +142,11 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
             saved = ck.load_tensors(out / ck.STATE, map_location=device)
             trainer.load_state_dict(saved["trainer"])
             state = json.loads(saved["run"])
+            if state.get("finished") and trainer.iterations_done >= config.iterations:
+                return _result(out, trainer, state)  # nothing left to do: MLflow is not touched
         meta = _meta(hierarchy_cfg, scenario, config, seed, **({"init": str(init)} if init is not None else {}))
-        tracker = _start_tracking(tracking_uri, state, meta, out) if tracking else None
-        return _loop(trainer, config, out, meta, state, tracker, progress)
+        start = (lambda: _start_tracking(tracking_uri, state, meta, out)) if tracking else (lambda: None)
+        return _loop(trainer, config, out, meta, state, start, progress)
 
 
 def _resumed(out: Path, overrides: dict[str, Any], plugins
@@ -192,22 +201,25 @@ def _start_tracking(tracking_uri: str | None, state: dict, meta: dict, out: Path
     return tracker
 
 
-def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict, tracker, progress: bool
-          ) -> TrainResult:
-    out.mkdir(parents=True, exist_ok=True)
+def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict,
+          start_tracking: Callable[[], Tracker | None], progress: bool) -> TrainResult:
     pending: list[tuple[int, dict[str, float]]] = []
     snapshot = None  # (trainer state, run state, pending) after the last finished iteration
-
-    # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
-    logged = tracker.logged_steps("train/score_mean") if tracker is not None else set()
+    tracker: Tracker | None = None
+    logged: set[int] = set()
     status = "FAILED"
     bar = tqdm(total=config.iterations, initial=trainer.iterations_done, disable=not progress, unit="it",
                desc=f"{meta['model']} {meta['setting']}", dynamic_ncols=True)
-    last: dict[str, float] = {}
     with interrupt_on_sigterm():  # SIGTERM saves the last finished iteration too, as Ctrl-C does
         try:
-            if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
-                ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
+            with deferred_interrupts():  # an MLflow run started is one this folder resumes
+                tracker = start_tracking()
+                if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
+                    ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
+                if not (out / ck.STATE).is_file():
+                    _write_checkpoint(out, None, logged, trainer.state_dict(), state, pending)
+            # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
+            logged = tracker.logged_steps("train/score_mean") if tracker is not None else set()
             while trainer.iterations_done < config.iterations:
                 it = trainer.iterations_done
                 last = _iterate(trainer, config, out, meta, state)
@@ -221,19 +233,29 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                 bar.update(1)
                 bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
                                 val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
-            status = "FINISHED"
             _finish(out, meta, state, tracker)
+            status = "FINISHED"
         except KeyboardInterrupt:
-            if status != "FINISHED":  # stopped while logging a finished run's artifacts: its training is complete
-                status = "KILLED"
+            status = "KILLED"
             if snapshot is not None:  # keep every finished iteration
-                _write_checkpoint(out, tracker, logged, *snapshot)
-            raise KeyboardInterrupt from None
+                with deferred_interrupts():  # a second Ctrl-C does not cut the save the first one began
+                    _write_checkpoint(out, tracker, logged, *snapshot)
+            raise Interrupted(f"aehrl train --resume {out}") from None
         finally:
             bar.close()
-            if tracker is not None:
-                tracker.end(status)
-    return TrainResult(out, trainer.iterations_done, state["best"] or {}, last, state["run_id"])
+            with deferred_interrupts():  # ended in MLflow and marked finished here, or neither
+                if tracker is not None:
+                    tracker.end(status)
+                if status == "FINISHED":
+                    state["finished"] = True
+                    _write_checkpoint(out, None, logged, trainer.state_dict(), state, pending)
+    return _result(out, trainer, state)
+
+
+def _result(out: Path, trainer: PPOTrainer, state: dict) -> TrainResult:
+    last = state["history"][-1] if state["history"] else {}
+    return TrainResult(out, trainer.iterations_done, state["best"] or {},
+                       {k: v for k, v in last.items() if k != "iteration"}, state["run_id"])
 
 
 def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trainer_state: dict, run_state: dict,
@@ -241,6 +263,7 @@ def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trai
     """The pending metrics to MLflow (those not ``logged`` already), then the state and ``metrics.jsonl``."""
     if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
         tracker.log_metrics([row for row in rows if row[0] not in logged])
+    out.mkdir(parents=True, exist_ok=True)
     ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
     with open(out / ck.HISTORY, "w", encoding="utf-8") as fh:
         for row in run_state["history"]:
@@ -282,9 +305,10 @@ def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
                 tracker.log_artifact(hierarchy_file, "config")
         except OSError:
             pass
-        if state["best"]:
-            tracker.log_metrics([(state["best"]["iteration"], {f"best/{k.split('/', 1)[1]}": v
-                                                               for k, v in state["best"].items() if "/" in k})])
+        best = state["best"]
+        if best and best["iteration"] not in tracker.logged_steps("best/score_mean"):  # a resumed finish: once
+            tracker.log_metrics([(best["iteration"], {f"best/{k.split('/', 1)[1]}": v
+                                                      for k, v in best.items() if "/" in k})])
 
 
 def _now() -> str:
