@@ -16,7 +16,7 @@ import re
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -26,17 +26,13 @@ from aehrl_core.config.inputs import load_context
 from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.domain.scenario import Scenario, ScenarioLike
+from aehrl_core.domain.scenario import CompiledContext, Scenario, ScenarioLike
 from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
-from aehrl_core.models.reference import describe, reference_for
+from aehrl_core.models.reference import Choice, describe, reference_for
 from aehrl_core.plugins import default_plugins
 from aehrl_core.train import checkpoint as ck
-
-if TYPE_CHECKING:
-    from aehrl_core.models.hierarchy import HierarchicalPolicy
-
 
 #: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
 #: followed by a reflection across the horizontal axis through the base
@@ -153,6 +149,22 @@ def _count(name: str, value: Any, least: int) -> int:
     return int(value)
 
 
+class Decoded(NamedTuple):
+    """Index arrays per context and, for a reference model, its trace (see :class:`Assignment`)."""
+
+    choices: list[Choice]
+    trace: list[list[float]] | None
+
+
+class Assignment(NamedTuple):
+    """What :meth:`TrainedPolicy.assign_with_trace` planned: a plan per context, and how it got there."""
+
+    plans: list[Plan]
+    #: per context, a reference model's reference score then the best expected score after each pass; None for
+    #: a model without a reference
+    trace: list[list[float]] | None
+
+
 class TrainedPolicy:
     """A checkpoint's policy with its scenario. Decoding is greedy unless asked for more (see the module)."""
 
@@ -164,92 +176,89 @@ class TrainedPolicy:
     def name(self) -> str:
         return self.meta["model"]
 
+    def _copies(self, contexts: Sequence[Context], augment: int, seed: int, symmetries: bool
+                ) -> tuple[list[list[Transform]], list[Context]]:
+        """Per context its ``augment`` transforms, and every copy they make, context by context."""
+        plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
+        copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
+        return plans, copies
+
+    def _candidates(self, batch: ContextBatch, samples: int, generator: torch.Generator) -> list[list[Choice]]:
+        """Per row of ``batch``, its greedy plan then ``samples - 1`` sampled ones (index arrays).
+
+        One forward pass, ``greedy`` a row mask, where every option's policy declares ``mixed_greedy``; else a greedy
+        pass and a sampled one. The samples are the same either way: the sampled rows draw what they alone would.
+        """
+        with torch.no_grad():
+            if samples <= 1:
+                return [[ch] for ch in self.policy.choices(self.policy(batch, greedy=True).actions)]
+            if all(o.capabilities.mixed_greedy for o in self.policy.options):
+                rows = torch.arange(batch.size * samples) % samples == 0
+                out = self.policy.choices(self.policy(batch, repeat=samples, greedy=rows, generator=generator).actions)
+                return [out[r * samples:(r + 1) * samples] for r in range(batch.size)]
+            greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
+            drawn = self.policy.choices(self.policy(batch, repeat=samples - 1, generator=generator).actions)
+        return [[g] + drawn[r * (samples - 1):(r + 1) * (samples - 1)] for r, g in enumerate(greedy)]
+
+    def _best(self, compiled: CompiledContext, candidates: list[list[Choice]], plans: list[Transform]
+              ) -> tuple[Choice, float]:
+        """The best of one context's copies' ``candidates``, mapped back, and its expected score (ties: the first)."""
+        best, score = None, -math.inf
+        for copy, t in zip(candidates, plans):
+            for ch in copy:
+                back = map_back(self.scenario, ch, t)
+                s = self.scenario.expected(compiled, back)[0]
+                if s > score:
+                    best, score = back, s
+        return best, score
+
     def _choices(self, contexts: Sequence[Context], samples: int, seed: int, augment: int = 1,
-                 symmetries: bool = True) -> list[dict[str, np.ndarray]]:
+                 symmetries: bool = True) -> list[Choice]:
         """Per context, the best candidate (index arrays) of ``augment`` copies x ``samples`` plans.
 
-        One batched forward pass over every copy of every context: the greedy plan of each copy, then
-        ``samples - 1`` sampled ones per copy (a policy without mixed rows decodes them in a second pass;
-        the samples are the same). Ties go to the earliest candidate: the identity's greedy plan.
+        One batch of every copy of every context: the greedy plan of each copy, then ``samples - 1`` sampled ones
+        per copy (:meth:`_candidates`). Ties go to the earliest candidate: the identity's greedy plan.
         """
-        plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
-        copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
-        batch = ContextBatch.from_contexts(self.scenario, copies)
-        mixed = samples > 1 and all(getattr(o.policy, "mixed_greedy", False) for o in self.policy.options)
-        with torch.no_grad():
-            if mixed:  # greedy rows first, then the draws: ``greedy`` as a (B,) mask
-                both = ContextBatch.cat([batch, batch.repeat(samples - 1)])
-                rows = torch.arange(both.size) < batch.size
-                out = self.policy.choices(self.policy(both, greedy=rows, generator=torch.Generator().manual_seed(seed))
-                                          .actions)
-                greedy, drawn = out[:batch.size], out[batch.size:]
-            else:
-                greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
-                drawn: list[dict[str, np.ndarray]] = []
-                if samples > 1:
-                    gen = torch.Generator().manual_seed(seed)
-                    drawn = self.policy.choices(self.policy(batch.repeat(samples - 1), generator=gen).actions)
+        plans, copies = self._copies(contexts, augment, seed, symmetries)
+        rows = self._candidates(ContextBatch.from_contexts(self.scenario, copies), samples,
+                                torch.Generator().manual_seed(seed))
         if samples <= 1 and augment <= 1:
-            return greedy
-        best = []
-        for n, (context, ts) in enumerate(zip(contexts, plans)):
-            compiled = self.scenario.compile(context)
-            options = []
-            for c, t in enumerate(ts):
-                row = n * augment + c
-                options += [map_back(self.scenario, ch, t)
-                            for ch in [greedy[row]] + drawn[row * (samples - 1):(row + 1) * (samples - 1)]]
-            scores = [self.scenario.expected(compiled, ch)[0] for ch in options]
-            best.append(options[int(np.argmax(scores))])
-        return best
+            return [r[0] for r in rows]
+        return [self._best(self.scenario.compile(c), rows[n * augment:(n + 1) * augment], ts)[0]
+                for n, (c, ts) in enumerate(zip(contexts, plans))]
 
-    def _passes(self, contexts: Sequence[Context], samples: int, seed: int, augment: int, symmetries: bool,
-                passes: int, best: bool) -> list[dict[str, np.ndarray]]:
-        """A reference model's plans (SPEC 6.7): ``passes`` decodings, each against the best plan so far.
+    def _passes(self, contexts: Sequence[Context], *, samples: int, seed: int, augment: int, symmetries: bool,
+                passes: int, best: bool) -> Decoded:
+        """A reference model's plans (docs/model.md 6.7): ``passes`` decodings, each against the best plan so far.
 
-        Pass 1 decodes against the hierarchy's reference (its baseline's plan); each pass decodes every copy
-        greedily and ``samples - 1`` times sampled, as one batch per kind, and keeps its best plan if it beats the
-        best so far, which becomes the next pass's reference. The result is a decoded plan, never the reference,
-        unless ``best`` also lets the reference win (``+best``: then it is never worse than the reference).
-        ``self.trace`` keeps, per context, the reference's score and the best score after each pass.
+        Pass 1 decodes against the hierarchy's reference (its baseline's plan); each pass decodes every copy as
+        :meth:`_choices` does and keeps its best plan if it beats the best so far, which becomes the next pass's
+        reference. The result is a decoded plan, never the reference, unless ``best`` also lets the reference win
+        (``+best``: then it is never worse than the reference).
         """
-        name = self.policy.reference
         compiled = [self.scenario.compile(c) for c in contexts]
-        refs = [reference_for(self.scenario, c, name, k) for c, k in zip(contexts, compiled)]
-        plans = [transforms(c, augment, seed, symmetries=symmetries) for c in contexts]
-        copies = [transform_context(c, t) if t != (0, None) else c for c, ts in zip(contexts, plans) for t in ts]
-        kept: list[dict[str, np.ndarray] | None] = [None] * len(contexts)
-        scores = [-math.inf] * len(contexts)
-        current = [r.choice for r in refs]
-        self.trace = [[r.score] for r in refs]
+        refs = [reference_for(self.scenario, c, self.policy.config.reference, k) for c, k in zip(contexts, compiled)]
+        plans, copies = self._copies(contexts, augment, seed, symmetries)
         flat = [t for ts in plans for t in ts]
         # each copy compiled once for every pass (the identity copy is the context itself)
         copied = [compiled[n // augment] if t == (0, None) else self.scenario.compile(c)
                   for n, (c, t) in enumerate(zip(copies, flat))]
+        kept: list[Choice] = [r.choice for r in refs]
+        scores = [-math.inf] * len(contexts)
+        trace = [[r.score] for r in refs]
         gen = torch.Generator().manual_seed(seed)
         for _ in range(passes):
-            references = [describe(self.scenario, copy, map_forward(self.scenario, current[n // augment], t), k)
+            references = [describe(self.scenario, copy, map_forward(self.scenario, kept[n // augment], t), k)
                           for n, (copy, t, k) in enumerate(zip(copies, flat, copied))]
-            batch = self.policy.batch(copies, references)
-            with torch.no_grad():
-                greedy = self.policy.choices(self.policy(batch, greedy=True).actions)
-                drawn = self.policy.choices(self.policy(batch, repeat=samples - 1, generator=gen).actions) \
-                    if samples > 1 else []
+            rows = self._candidates(self.policy.batch(copies, references), samples, gen)
             for n, ts in enumerate(plans):
-                for c, t in enumerate(ts):
-                    row = n * augment + c
-                    for ch in [greedy[row]] + drawn[row * (samples - 1):(row + 1) * (samples - 1)]:
-                        back = map_back(self.scenario, ch, t)
-                        score = self.scenario.expected(compiled[n], back)[0]
-                        if score > scores[n]:
-                            kept[n], scores[n] = back, score
-                current[n] = kept[n]
-                self.trace[n].append(scores[n])
+                choice, score = self._best(compiled[n], rows[n * augment:(n + 1) * augment], ts)
+                if score > scores[n]:
+                    kept[n], scores[n] = choice, score
+                trace[n].append(scores[n])
         if best:
-            for n, r in enumerate(refs):
-                if r.score > scores[n]:
-                    kept[n] = r.choice
-        return kept
+            kept = [r.choice if r.score > s else ch for r, s, ch in zip(refs, scores, kept)]
+        return Decoded(kept, trace)
 
     def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
         try:
@@ -258,6 +267,28 @@ class TrainedPolicy:
             raise ArgumentError(f"polish needs the scenario's local_search baseline; {self.scenario.name} has none") \
                 from None
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
+
+    def assign_with_trace(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
+                          polish: int = 0, symmetries: bool = True, passes: int | None = None,
+                          best: bool = False) -> Assignment:
+        """:meth:`assign_many`'s plans, and for a reference model how its passes reached them."""
+        samples = _count("samples", samples, 1)
+        augment = _count("augment", augment, 1)
+        polish = _count("polish", polish, 0)
+        seed = _count("seed", seed, 0)
+        contexts = list(contexts)
+        if self.policy.has_reference:
+            passes = _count("passes", self.policy.config.passes if passes is None else passes, 1)
+            choices, trace = self._passes(contexts, samples=samples, seed=seed, augment=augment,
+                                          symmetries=symmetries, passes=passes, best=best)
+        elif passes not in (None, 1) or best:
+            raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
+                                "`reference:` (docs/model.md 6.7)")
+        else:
+            choices, trace = self._choices(contexts, samples, seed, augment, symmetries), None
+        if polish:
+            return Assignment([self._polish(c, ch, polish, seed) for c, ch in zip(contexts, choices)], trace)
+        return Assignment([self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)], trace)
 
     def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
                     polish: int = 0, symmetries: bool = True, passes: int | None = None,
@@ -268,22 +299,8 @@ class TrainedPolicy:
         negative ``polish`` or ``seed``, symmetries a context does not allow, or passes and ``best`` for a model
         without a reference.
         """
-        samples = _count("samples", samples, 1)
-        augment = _count("augment", augment, 1)
-        polish = _count("polish", polish, 0)
-        seed = _count("seed", seed, 0)
-        contexts = list(contexts)
-        if self.policy.reference:
-            passes = _count("passes", self.policy.config.passes if passes is None else passes, 1)
-            choices = self._passes(contexts, samples, seed, augment, symmetries, passes, best)
-        elif passes not in (None, 1) or best:
-            raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
-                                "`reference:` (SPEC 6.7)")
-        else:
-            choices = self._choices(contexts, samples, seed, augment, symmetries)
-        if polish:
-            return [self._polish(c, ch, polish, seed) for c, ch in zip(contexts, choices)]
-        return [self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)]
+        return self.assign_with_trace(contexts, samples=samples, seed=seed, augment=augment, polish=polish,
+                                      symmetries=symmetries, passes=passes, best=best).plans
 
     def assign(self, context: Any, *, samples: int = 1, seed: int = 0, augment: int = 1, polish: int = 0,
                symmetries: bool = True, passes: int | None = None, best: bool = False) -> Plan:

@@ -100,11 +100,13 @@ def cmd_assign(args: argparse.Namespace) -> int:
     if args.out:
         writable(args.out)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario, tracking_uri=args.tracking_uri)
-    plan = policy.assign(args.context, samples=args.samples, seed=args.seed, augment=args.augment,
-                         polish=args.polish, symmetries=not args.no_symmetries, passes=args.passes, best=args.best)
-    if policy.policy.reference:  # each pass's score, on stderr: stdout may be the plan
-        reference, *passes = policy.trace[0]
-        print(f"{policy.policy.reference} (reference): {reference:.1f}; "
+    (plan,), trace = policy.assign_with_trace(
+        [ae.load_context(args.context, scenario=policy.scenario)], samples=args.samples, seed=args.seed,
+        augment=args.augment, polish=args.polish, symmetries=not args.no_symmetries, passes=args.passes,
+        best=args.best)
+    if trace is not None:  # each pass's score, on stderr: stdout may be the plan
+        reference, *passes = trace[0]
+        print(f"{policy.policy.config.reference} (reference): {reference:.1f}; "
               + "; ".join(f"pass {n}: {s:.1f}" for n, s in enumerate(passes, 1))
               + ("; +best keeps the reference" if args.best and reference > passes[-1] else ""), file=sys.stderr)
     return write_plan(plan, args.out, policy.name)

@@ -32,6 +32,7 @@ from aehrl_core.models.embedding import EMBEDDINGS
 from aehrl_core.models.encoders import EncoderOut
 from aehrl_core.models.reference import OutcomeRows, Reference, reference_for
 from aehrl_core.models.plan_state import PlanState
+from aehrl_core.models.policies.protocol import Capabilities, IntraOptionPolicy
 from aehrl_core.models.shapes import check
 from aehrl_core.plugins import Plugins
 
@@ -52,7 +53,7 @@ class PolicyOut:
 class Option(nn.Module):
     """One option: embedding -> (A_pre) -> encoder -> intra-option policy, plus its value head."""
 
-    def __init__(self, name, fields, predecessor_fields, embedding, encoder, policy, d: int, *,
+    def __init__(self, name, fields, predecessor_fields, embedding, encoder, policy: IntraOptionPolicy, d: int, *,
                  plan_dims: dict[str, int] | None, paper: bool, reference_fields=None,
                  outcome_dims: dict[str, int] | None = None) -> None:
         super().__init__()
@@ -63,8 +64,7 @@ class Option(nn.Module):
         #: the reference plan as the option above the first (SPEC 6.7): its decisions and outcome, in A_pre
         self.reference = ActionEmbedding(reference_fields, d, plan_dims=outcome_dims) if reference_fields else None
         self.sees_plan = self.action is not None and bool(plan_dims)
-        self.reads_plan = getattr(policy, "reads_plan", True)
-        self.shares_repeats = getattr(policy, "shares_repeats", False)
+        self.capabilities = Capabilities.of(policy)
         self.value = nn.Sequential(nn.Linear(d, d), nn.Tanh(), nn.Linear(d, 1))
 
 
@@ -80,7 +80,6 @@ class HierarchicalPolicy(nn.Module):
         dims = scenario.feature_dims()
         self.plan_hook = scenario.plan_state if isinstance(scenario, PlanStateHook) and not config.paper else None
         plan_dims = scenario.plan_state_dims() if self.plan_hook is not None else None
-        self.reference = config.reference
         reference_fields = list(scenario.decision_fields) if config.reference else None
         outcome_dims = scenario.outcome_dims() if config.reference and isinstance(scenario, OutcomeHook) else None
         embedding = EMBEDDINGS[config.embedding.type]
@@ -100,6 +99,12 @@ class HierarchicalPolicy(nn.Module):
         self.options = nn.ModuleList(options)
 
     @property
+    def has_reference(self) -> bool:
+        """Whether every context is decoded against its reference plan: the plan of ``config.reference``, a
+        registered baseline (a whole-plan model)."""
+        return self.config.reference is not None
+
+    @property
     def option_names(self) -> list[str]:
         return [o.name for o in self.options]
 
@@ -111,21 +116,23 @@ class HierarchicalPolicy(nn.Module):
             return self.plan_hook(batch.plan_inputs, dict(decisions), previous)
 
     def forward(self, batch: ContextBatch, actions: dict[str, torch.Tensor] | None = None, *, repeat: int = 1,
-                greedy: bool = False, generator: torch.Generator | None = None,
+                greedy: bool | torch.Tensor = False, generator: torch.Generator | None = None,
                 return_attention: bool = False, plans: list[PlanState | None] | None = None) -> PolicyOut:
         """Decode (or, given ``actions``, score) a batch; ``plans`` are a rollout's plan-states, reused.
 
         ``repeat``: every context ``repeat`` times in a row (``b0 b0 b1 b1 ...``, as ``batch.repeat``) for several
         plans per context; an option that sees no earlier decision encodes each context once for all of them.
+        ``greedy`` may be a (B * repeat,) row mask where every option's policy declares ``mixed_greedy``.
         """
         decisions: dict[str, torch.Tensor] = {}
         logps, ents, values, attention, seen = [], [], [], {}, []
-        if self.reference and not batch.reference:
-            raise ValueError(f"{self.config.name} plans against a reference plan ({self.reference}): build its batch "
-                             "with policy.batch(contexts)")
+        if self.has_reference and not batch.reference:
+            raise ValueError(f"{self.config.name} plans against a reference plan ({self.config.reference}): build its "
+                             "batch with policy.batch(contexts)")
         full = batch.repeat(repeat) if repeat > 1 else batch
         blind = last = None
         for n, option in enumerate(self.options):
+            can = option.capabilities
             shared = repeat > 1 and option.action is None  # its tokens depend on the context alone
             own = batch if shared else full
             x = option.embedding(own)
@@ -133,7 +140,7 @@ class HierarchicalPolicy(nn.Module):
                 plan = plans[n]
             elif option.sees_plan:
                 plan = last = self._plan_state(full, decisions, last)
-            elif not option.reads_plan:
+            elif not can.reads_plan:
                 plan = None
             else:  # what the context alone implies, the same for every blind option
                 blind = blind if blind is not None else self._plan_state(full, {})
@@ -147,26 +154,21 @@ class HierarchicalPolicy(nn.Module):
                 ref = option.reference(x, own.reference, OutcomeRows(**own.outcome) if own.outcome else None)
                 a_pre = ref if a_pre is None else a_pre + ref
             enc = option.encoder(x, a_pre, return_attention=return_attention)
-            given = {f.name: actions[f.name] for f in option.fields} if actions is not None else None
-            once = shared and option.shares_repeats  # one distribution per context (a non-autoregressive policy)
+            per_plan = _repeated(enc, repeat) if shared else enc
+            once = shared and can.shares_repeats  # the policy decodes each context `repeat` times itself
+            rows, tokens = (own, enc) if once else (full, per_plan)
+            declared = {"reference": rows.reference} if can.reads_reference and self.has_reference else {}
             if once:
-                out = option.policy(enc.c, enc.c_w, own.task_xy, given, plan=plan, greedy=greedy, generator=generator,
-                                    reference=own.reference, repeat=repeat)
-            if shared:
-                enc = EncoderOut({a: t.repeat_interleave(repeat, 0) for a, t in enc.c.items()},
-                                 enc.c_w.repeat_interleave(repeat, 0),
-                                 {a: t.repeat_interleave(repeat, 0) for a, t in enc.attention.items()}
-                                 if enc.attention is not None else None)
-            if not once:
-                extra = {"reference": full.reference} if self.reference else {}
-                out = option.policy(enc.c, enc.c_w, full.task_xy, given, plan=plan, greedy=greedy,
-                                    generator=generator, **extra)
+                declared["repeat"] = repeat
+            out = option.policy(tokens.c, tokens.c_w, rows.task_xy,
+                                {f.name: actions[f.name] for f in option.fields} if actions is not None else None,
+                                plan=plan, greedy=greedy, generator=generator, **declared)
             decisions.update(out.actions)
             logps.append(out.logp)
             ents.append(out.entropy)
-            values.append(check(option.value(enc.c_w).squeeze(-1), full.size, name=f"value[{option.name}]"))
-            if return_attention and enc.attention is not None:
-                attention[option.name] = enc.attention
+            values.append(check(option.value(per_plan.c_w).squeeze(-1), full.size, name=f"value[{option.name}]"))
+            if return_attention and per_plan.attention is not None:
+                attention[option.name] = per_plan.attention
         return PolicyOut(decisions, logps, ents, torch.stack(values, dim=1), attention if return_attention else None,
                          seen)
 
@@ -174,10 +176,10 @@ class HierarchicalPolicy(nn.Module):
         """The batch this policy decodes ``contexts`` from: with a reference, each context's ``references``
         entry (computed here from the hierarchy's baseline where not given)."""
         batch = ContextBatch.from_contexts(self.scenario, contexts)
-        if not self.reference:
+        if not self.has_reference:
             return batch
         if references is None:
-            references = [reference_for(self.scenario, c, self.reference) for c in contexts]
+            references = [reference_for(self.scenario, c, self.config.reference) for c in contexts]
         outcomes = [r.outcome for r in references] if references[0].outcome is not None else None
         return batch.with_reference([r.choice for r in references], outcomes)
 
@@ -191,6 +193,14 @@ class HierarchicalPolicy(nn.Module):
         """Per context, the index arrays the scenario's fast simulator takes."""
         arrays = {f: a.cpu().numpy() for f, a in actions.items()}
         return [{f: arrays[f][n] for f in arrays} for n in range(next(iter(arrays.values())).shape[0])]
+
+
+def _repeated(enc: EncoderOut, repeat: int) -> EncoderOut:
+    """Each context's tokens ``repeat`` times in a row. Shapes: c[a] (B, n_a, d) -> (B * repeat, n_a, d)."""
+    return EncoderOut({a: t.repeat_interleave(repeat, 0) for a, t in enc.c.items()},
+                      enc.c_w.repeat_interleave(repeat, 0),
+                      {a: t.repeat_interleave(repeat, 0) for a, t in enc.attention.items()}
+                      if enc.attention is not None else None)
 
 
 def _paper(config, **off):

@@ -12,16 +12,18 @@ minibatch shuffler and the sampled-reward seeds; contexts are ``("train", seed, 
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import torch
 
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.models.batch import ContextBatch
-from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.models.hierarchy import HierarchicalPolicy, PolicyOut
 from aehrl_core.train.advantages import shared_advantages, value_advantages
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.imitation import Imitation
@@ -41,6 +43,39 @@ def _cached(cache: dict, keys, make) -> list:
             cache.clear()
         cache.update(zip(missing, make(missing)))
     return [cache[k] for k in keys]
+
+
+@dataclass
+class Rollout:
+    """One iteration's plans for PPO's update: ``samples`` plans of each context of ``contexts``, in a row
+    (``c0 c0 c1 c1 ...``), what the policy gave for them, their advantages and their rewards.
+
+    Shapes: out.logp[o] (B * N, j, f_o); advantages (B * N, n_options); rewards (B * N,).
+    """
+
+    contexts: ContextBatch
+    samples: int
+    out: PolicyOut
+    advantages: torch.Tensor
+    rewards: torch.Tensor
+
+    @property
+    def size(self) -> int:
+        return self.rewards.shape[0]
+
+    @functools.cached_property
+    def plans(self) -> ContextBatch:
+        """Each context once per plan."""
+        return self.contexts.repeat(self.samples)
+
+    def rescore(self, policy: HierarchicalPolicy, idx: torch.Tensor | None) -> PolicyOut:
+        """The policy's distribution over the plans ``idx``; None: every plan in order, each context encoded once
+        where an option allows."""
+        out = self.out
+        if idx is None:
+            return policy(self.contexts, out.actions, repeat=self.samples, plans=out.plans)
+        plans = [None if p is None else p.index(idx) for p in out.plans] if out.plans else None
+        return policy(self.plans.index(idx), {f: a[idx] for f, a in out.actions.items()}, plans=plans)
 
 
 def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
@@ -102,9 +137,9 @@ class PPOTrainer:
         return ContextBatch.cat(_cached(self._rows, keys, rows))
 
     def _fresh_batch(self, keys, contexts) -> ContextBatch:
-        name = self.policy.reference
-        if not name:
+        if not self.policy.has_reference:
             return ContextBatch.from_contexts(self.scenario, contexts)
+        name = self.policy.config.reference
         refs = _cached(self._references, keys, lambda todo: self.scorer.references(todo, name))
         return self.policy.batch(contexts, refs)
 
@@ -132,7 +167,6 @@ class PPOTrainer:
             return {**m, "lr": self.optimizer.param_groups[0]["lr"], "entropy_coef": self.entropy_coef()}
         n = cfg.samples_per_context
         unique = self.batch(keys, contexts).to(self.device)
-        batch = unique.repeat(n)
         policy.eval()
         with torch.no_grad():
             roll = policy(unique, repeat=n, generator=self.generator)
@@ -147,7 +181,7 @@ class PPOTrainer:
             adv = value_advantages(rewards, roll.values)
         if cfg.normalise_advantages:
             adv = torch.stack([normalise(adv[:, o]) for o in range(n_opt)], dim=1)
-        stats = self._update(batch, roll, adv.contiguous(), rewards, whole=(unique, n))
+        stats = self._update(Rollout(unique, n, roll, adv.contiguous(), rewards))
         t3 = time.perf_counter()
         self.iterations_done += 1
         m = {
@@ -159,19 +193,17 @@ class PPOTrainer:
             "throughput/contexts_per_s": cfg.batch_contexts / (t3 - t0),
             "throughput/plans_per_s": len(reward) / (t3 - t0),
         }
-        if policy.reference:
-            m.update(self._against_reference(keys, score))
+        if policy.has_reference:
+            m.update(self._against_reference(keys, score, roll.actions, unique.reference))
         for o, option in enumerate(policy.options):
             m[f"options/{option.name}/entropy"] = float(roll.entropy[o].mean())
         m.update(stats)
         return m
 
-    def _update(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor,
-                whole: tuple[ContextBatch, int] | None = None) -> dict[str, float]:
+    def _update(self, rollout: Rollout) -> dict[str, float]:
         """``epochs`` shuffled passes of minibatch steps (an epoch past ``target_kl`` ends them); mean losses.
 
-        A minibatch as large as the batch is one step per epoch over every plan in order: ``whole`` (the batch's
-        contexts and plans per context) then lets the options that see no earlier decision encode each context once.
+        A minibatch as large as the batch is one step per epoch over every plan in order (:meth:`Rollout.rescore`).
         """
         cfg = self.config
         self.policy.train()
@@ -179,14 +211,13 @@ class PPOTrainer:
                               "time/forward_s", "time/backward_s"), 0.0)
         steps = 0
         for _ in range(cfg.epochs):
-            order = torch.as_tensor(self.shuffle.permutation(batch.size), device=self.device)
-            one_step = whole is not None and cfg.minibatch >= batch.size
-            if one_step:
-                order = torch.arange(batch.size, device=self.device)
+            # drawn even for one step in order: the shuffle stream, and so a resumed run, stays the same
+            order = torch.as_tensor(self.shuffle.permutation(rollout.size), device=self.device)
             kls = []
-            for start in range(0, batch.size, cfg.minibatch):
-                stats = self._minibatch_step(batch, roll, adv, rewards, order[start:start + cfg.minibatch],
-                                             whole if one_step else None)
+            minibatches = [None] if cfg.minibatch >= rollout.size else \
+                [order[start:start + cfg.minibatch] for start in range(0, rollout.size, cfg.minibatch)]
+            for idx in minibatches:
+                stats = self._minibatch_step(rollout, idx)
                 for key, value in stats.items():
                     sums[key] += value
                 kls.append(stats["train/kl"])
@@ -198,12 +229,11 @@ class PPOTrainer:
         out["time/backward_s"] *= steps
         return out
 
-    def _minibatch_step(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor,
-                        idx: torch.Tensor, whole: tuple[ContextBatch, int] | None = None) -> dict[str, float]:
-        """One gradient step on the plans ``idx``: its policy and value losses, its entropy, KL and clip fraction
-        per option, and its times."""
+    def _minibatch_step(self, rollout: Rollout, idx: torch.Tensor | None) -> dict[str, float]:
+        """One gradient step on the plans ``idx`` (None: all): its policy and value losses, its entropy, KL and clip
+        fraction per option, and its times."""
         f0 = time.perf_counter()
-        pol, ent, vloss, clipfrac, kl = self._losses(batch, roll, adv, rewards, idx, whole)
+        pol, ent, vloss, clipfrac, kl = self._losses(rollout, idx)
         loss = pol - self.entropy_coef() * ent + self.config.value_coef * vloss
         f1 = time.perf_counter()
         self.gradient_step(loss)
@@ -220,27 +250,23 @@ class PPOTrainer:
         torch.nn.utils.clip_grad_norm_(self.policy.parameters(), self.config.max_grad_norm)
         self.optimizer.step()
 
-    def _losses(self, batch: ContextBatch, roll, adv: torch.Tensor, rewards: torch.Tensor, idx: torch.Tensor,
-                whole: tuple[ContextBatch, int] | None = None):
-        """The plans ``idx`` re-scored: ``(policy loss, entropy, value loss)`` summed over the options (tensors),
-        and their clip fractions and KLs summed (floats)."""
+    def _losses(self, rollout: Rollout, idx: torch.Tensor | None):
+        """The plans ``idx`` (None: all) re-scored: ``(policy loss, entropy, value loss)`` summed over the options
+        (tensors), and their clip fractions and KLs summed (floats)."""
         cfg, policy = self.config, self.policy
-        plans = [None if p is None else p.index(idx) for p in roll.plans] if roll.plans else None
-        if whole is not None:  # every plan, in order: each context encoded once where an option allows
-            new = policy(whole[0], roll.actions, repeat=whole[1], plans=roll.plans)
-        else:
-            new = policy(batch.index(idx), {f: a[idx] for f, a in roll.actions.items()}, plans=plans)
+        new = rollout.rescore(policy, idx)
+        rows = slice(None) if idx is None else idx
         pol = ent = 0.0
         clipfrac = kl = 0.0
         for o in range(len(policy.options)):
-            new_lp, old_lp = new.logp[o], roll.logp[o][idx]
+            new_lp, old_lp = new.logp[o], rollout.out.logp[o][rows]
             if cfg.ratio == "option":
                 new_lp, old_lp = new_lp.sum((1, 2)), old_lp.sum((1, 2))
-            loss_o, clip_o, kl_o = ppo_loss(new_lp, old_lp, adv[idx, o], clip=cfg.clip)
+            loss_o, clip_o, kl_o = ppo_loss(new_lp, old_lp, rollout.advantages[rows, o], clip=cfg.clip)
             pol = pol + loss_o
             ent = ent + new.entropy[o].mean()
             clipfrac, kl = clipfrac + float(clip_o), kl + float(kl_o)
-        vloss = value_loss(new.values.reshape(-1), rewards[idx].repeat_interleave(new.values.shape[1])) \
+        vloss = value_loss(new.values.reshape(-1), rollout.rewards[rows].repeat_interleave(new.values.shape[1])) \
             if cfg.baseline == "value" else torch.zeros((), device=self.device)
         return pol, ent, vloss, clipfrac, kl
 
@@ -269,17 +295,25 @@ class PPOTrainer:
                    "val/makespan_mean": float(np.mean([r.makespan for r in scored]))}
         for option, maps in (out.attention or {}).items():
             metrics[f"val/attention_entropy/{option}"] = attention_entropy(maps)
-        if self.policy.reference:
-            metrics.update({k.replace("train/", "val/"): v for k, v in self._against_reference(keys, score).items()})
+        if self.policy.has_reference:
+            against = self._against_reference(keys, score, out.actions, batch.reference)
+            metrics.update({k.replace("train/", "val/"): v for k, v in against.items()})
         return metrics
 
-    def _against_reference(self, keys, score: np.ndarray) -> dict[str, float]:
-        """The reference plans' mean score on these contexts, and the plans' mean ratio to it (SPEC 6.7)."""
+    def _against_reference(self, keys, score: np.ndarray, actions: dict[str, torch.Tensor],
+                           reference: dict[str, torch.Tensor]) -> dict[str, float]:
+        """The reference plans' mean score on these contexts, the plans' mean score over it, and
+        ``changed_vs_reference``: the share of decisions (a field at a POI, over every plan) that differ from the
+        reference plan's (docs/model.md 6.7).
+
+        Shapes: score (B * N,), actions[field] (B * N, j), reference[field] (B, j).
+        """
         ref = np.array([self._references[k].score for k in keys])
         per = len(score) // len(keys)
+        changed = sum(int((a != reference[f].repeat_interleave(per, 0)).sum()) for f, a in actions.items())
         return {"train/reference_score_mean": float(ref.mean()),
                 "train/vs_reference": float(score.mean() / ref.mean()),
-                "train/changed_vs_reference": float(np.mean(score.reshape(-1, per).mean(1) != ref))}
+                "train/changed_vs_reference": changed / sum(a.numel() for a in actions.values())}
 
     # -- state ------------------------------------------------------------------------------
     def state_dict(self) -> dict:

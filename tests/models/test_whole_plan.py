@@ -109,15 +109,15 @@ def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_s
     with torch.no_grad():
         for b in trained_small.policy.options[0].policy.bias.values():
             b.fill_(0.5)
-    plans = trained_small.assign_many(contexts_a, passes=3, samples=4, seed=1)
+    plans, trace = trained_small.assign_with_trace(contexts_a, passes=3, samples=4, seed=1)
     for n, (context, plan) in enumerate(zip(contexts_a, plans)):
-        reference, *after = trained_small.trace[n]
+        reference, *after = trace[n]
         assert after == sorted(after) and len(after) == 3  # the best so far never drops
         assert setting_a.simulate(context, plan).expected == pytest.approx(after[-1], abs=1e-9)
-    one = trained_small.assign_many(contexts_a)  # one greedy pass: the decoded plan's score, raw
+    one, trace = trained_small.assign_with_trace(contexts_a)  # one greedy pass: the decoded plan's score, raw
     best = trained_small.assign_many(contexts_a, best=True)
     for n, context in enumerate(contexts_a):
-        reference, raw = trained_small.trace[n]
+        reference, raw = trace[n]
         mine = setting_a.simulate(context, one[n]).expected
         assert mine == pytest.approx(raw, abs=1e-9)
         assert setting_a.simulate(context, best[n]).expected == pytest.approx(max(raw, reference), abs=1e-9)

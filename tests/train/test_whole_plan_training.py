@@ -30,6 +30,8 @@ def test_a_whole_plan_run_is_seeded_resumable_and_measured_against_its_reference
     assert [r["iteration"] for r in rows] == [0, 1, 2]
     assert all(0.5 < r["train/vs_reference"] < 1.5 for r in rows)
     assert all("val/reference_score_mean" in r for r in rows)
+    assert rows[0]["val/changed_vs_reference"] == 0.0  # greedy, it still plans what its reference plans
+    assert all(0.0 < r["train/changed_vs_reference"] < 0.5 for r in rows)  # a share of the sampled decisions
     part = _train(tmp_path, "part", 2)
     resumed = ae.train_model(iterations=3, tracking=False, overrides=POOL, progress=False, resume=part).out
     want, got = torch.load(whole / "model.pt", weights_only=True), torch.load(resumed / "model.pt", weights_only=True)

@@ -25,8 +25,7 @@ what PPO's update uses).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 import torch
@@ -37,6 +36,7 @@ from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.models.candidates import FieldTokens, gather_rows
 from aehrl_core.models.plan_state import PlanState, window_overlap
+from aehrl_core.models.policies.protocol import DecodeOut
 from aehrl_core.models.shapes import check
 
 N_LOAD = 3
@@ -49,15 +49,6 @@ class GRUPolicyConfig(StrictModel):
     load_features: bool = True  #: running loads of this option's own decisions in the keys
     time_loads: bool = True  #: loads in seconds from the plan-state's job estimates (SPEC 6.4)
     order: Literal["context", "time"] = "time"  #: the POIs' walk: context order or estimated image-ready time
-
-
-@dataclass
-class DecodeOut:
-    """Shapes: actions[field] (B, j) long; logp, entropy (B, j, n_fields) in the option's field order."""
-
-    actions: dict[str, torch.Tensor]
-    logp: torch.Tensor
-    entropy: torch.Tensor
 
 
 def _exclusive_cumsum(t: torch.Tensor) -> torch.Tensor:
@@ -244,9 +235,7 @@ class GRUPolicy(nn.Module):
     """Shapes: c[a] (B, n_a, d), c_w (B, d), task_xy (B, j, 2), actions[field] (B, j) -> DecodeOut."""
 
     Config = GRUPolicyConfig
-    #: ``greedy`` may be a (B,) bool tensor: those rows decode greedily and the others sample, in one batch
-    #: (``assign``'s greedy and sampled plans); the sampled rows draw what a batch of them alone would
-    mixed_greedy = True
+    mixed_greedy: ClassVar[bool] = True  #: ``greedy`` may be a (B,) row mask (``Capabilities``)
 
     def __init__(self, d: int, fields: list[DecisionField], config: GRUPolicyConfig | None = None) -> None:
         super().__init__()

@@ -22,7 +22,7 @@ from torch import nn
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.models.candidates import FieldTokens
-from aehrl_core.models.policies.gru import DecodeOut
+from aehrl_core.models.policies.protocol import DecodeOut
 from aehrl_core.models.shapes import check
 
 
@@ -38,6 +38,7 @@ class NARPolicy(nn.Module):
     reads_reference: ClassVar[bool] = True  #: it marks the reference's choice (a hierarchy with a reference needs one)
     reads_plan: ClassVar[bool] = False  #: no plan-state estimates: the reference's exact outcome replaces them
     shares_repeats: ClassVar[bool] = True  #: several plans of one context share one distribution
+    mixed_greedy: ClassVar[bool] = True  #: ``greedy`` may be a row mask: greedy and sampled plans in one pass
 
     def __init__(self, d: int, fields: list[DecisionField], config: NARPolicyConfig | None = None) -> None:
         super().__init__()
@@ -65,13 +66,14 @@ class NARPolicy(nn.Module):
         return score
 
     def forward(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, task_xy: torch.Tensor,
-                actions: dict[str, torch.Tensor] | None = None, *, plan=None, greedy: bool = False,
+                actions: dict[str, torch.Tensor] | None = None, *, plan=None, greedy: bool | torch.Tensor = False,
                 generator: torch.Generator | None = None,
                 reference: dict[str, torch.Tensor] | None = None, repeat: int = 1) -> DecodeOut:
         """``repeat``: ``c``, ``c_w`` and ``reference`` are per context, and every context is decoded ``repeat`` times
-        in a row (its distribution computed once); ``actions`` are then per plan."""
+        in a row (its distribution computed once); ``actions`` and a ``greedy`` mask are then per plan."""
         del task_xy, plan  # positions and estimates reach this policy through the tokens
         out, logps, ents = {}, [], []
+        drawn = ~greedy if isinstance(greedy, torch.Tensor) else None  # the sampled rows of a (B,) mask
         for f in self.fields:
             logp_all = torch.log_softmax(self.logits(f, c, c_w, reference), dim=-1)
             if repeat > 1:
@@ -79,6 +81,12 @@ class NARPolicy(nn.Module):
             b, j, n = logp_all.shape
             if actions is not None:
                 a = check(actions[f.name], b, j, name=f"actions[{f.name}]")
+            elif drawn is not None:  # the sampled rows draw what a batch of them alone would
+                a = logp_all.argmax(-1)
+                k = int(drawn.sum())
+                if k:
+                    a[drawn] = torch.multinomial(logp_all[drawn].exp().reshape(k * j, n), 1,
+                                                 generator=generator).view(k, j)
             elif greedy:
                 a = logp_all.argmax(-1)
             else:
