@@ -1,4 +1,4 @@
-# The ablation of issue 12, setting (a): the default AeHRL4, the default minus each ingredient of the
+# The ablation, setting (a): the default AeHRL4, the default minus each ingredient of the
 # plan-aware options (experiments/ablation/: the attention fix, the plan-state, the time-aware loads,
 # the time order, the entropy schedule, the width; and all of the network's at once: the paper's network
 # exactly), and AtHRL4 and AtRL with the same decoder, each on
@@ -9,7 +9,7 @@
 # experiments/reproduce_a.yaml's report). docs/training.md holds the table.
 #   aehrl sweep experiments/ablation_a.yaml --max-concurrent 2
 name: ablation_a
-description: issue 12, setting (a), the default AeHRL4 minus each ingredient, two seeds
+description: setting (a), the default AeHRL4 minus each ingredient, two seeds
 grid:
   hierarchies:
     - aehrl4

@@ -1,4 +1,4 @@
-# The paper's full grid (SPEC 7): ten models x three settings x three seeds, each trained with its
+# The paper's full grid (docs/model.md §7 Evaluation): ten models x three settings x three seeds, each trained with its
 # hierarchy's own trainer settings and evaluated on the same 500 unseen contexts of its setting,
 # plus the three baselines once per setting: 90 + 9 cells. Run it on a Ray cluster with a shared
 # MLflow server (docs/scaling.md):

@@ -1,4 +1,4 @@
-# The reproduction of the paper's claims (issue 14), setting (b): the training seed is the unit.
+# The reproduction of the paper's claims, setting (b): the training seed is the unit.
 # AeHRL4, AeHRL3, AeHRL2, the ablations AtHRL4 and HRL4, and the flat AtRL, seeds [0, 1, 2], each on
 # the same budget: 40 PPO iterations x 64 contexts x 8 sampled plans = 20480 simulated plans per
 # model (no imitation warm start for any), the trainer's defaults otherwise. 18 training cells,
@@ -9,7 +9,7 @@
 # trained on 51200 plans of (a) and 20480 of (b), every model alike.
 #   aehrl sweep experiments/reproduce_b.yaml --max-concurrent 2
 name: reproduce_b
-description: issue 14, setting (b), equal budgets, seeds as the unit
+description: setting (b), equal budgets, seeds as the unit
 grid:
   hierarchies: [aehrl4, aehrl3, aehrl2, athrl4, hrl4, atrl]
   scenarios: [setting_b]

@@ -1,5 +1,5 @@
 # AeHRL2 (the paper's model): HCA encoders, each option sees the option above through A_pre.
-# SPEC section 6; trainer settings documented in docs/training.md.
+# docs/model.md §6 (the decision hierarchy); trainer settings documented in docs/training.md.
 name: AeHRL2
 scenario: surveillance
 embedding: {type: recurrent, d: 32}

@@ -1,5 +1,5 @@
 # AtHRL3 (ablation): the AeHRL3 hierarchy with cross-attribute attention and no A_pre.
-# SPEC section 6; trainer settings documented in docs/training.md.
+# docs/model.md §6 (the decision hierarchy); trainer settings documented in docs/training.md.
 name: AtHRL3
 scenario: surveillance
 embedding: {type: recurrent, d: 32}

@@ -1,5 +1,5 @@
 # AtRL (baseline, the prior work as a single option): cross-attribute attention, no hierarchy.
-# SPEC section 6; trainer settings documented in docs/training.md.
+# docs/model.md §6 (the decision hierarchy); trainer settings documented in docs/training.md.
 name: AtRL
 scenario: surveillance
 embedding: {type: recurrent, d: 32}

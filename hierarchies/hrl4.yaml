@@ -1,5 +1,5 @@
 # HRL4 (ablation): the AeHRL4 hierarchy without attention (recurrent embedding, mean pooled).
-# SPEC section 6; trainer settings documented in docs/training.md.
+# docs/model.md §6 (the decision hierarchy); trainer settings documented in docs/training.md.
 name: HRL4
 scenario: surveillance
 embedding: {type: recurrent, d: 32}

@@ -1,4 +1,4 @@
-# WP1: one option over every field that sees a whole plan (SPEC 6.7). The greedy heuristic's plan is its
+# WP1: one option over every field that sees a whole plan (docs/model.md §6.7 Reference plan). The greedy heuristic's plan is its
 # reference: its decisions and its exact outcome (the simulator's records: waits, success, busy shares) enter the
 # HCA's A_pre, and a non-autoregressive policy decides every POI at once, its logits biased toward greedy's
 # choice, so the untrained model plans what greedy plans and training learns what to change.
@@ -14,7 +14,7 @@ options:
     policy: {type: nar}
 trainer:
   type: ppo
-  iterations: 1300  # about 19 minutes on this project's 2-core machine (docs/training.md)
+  iterations: 1300  # its time: docs/training.md, "Training WP1"
   batch_contexts: 32
   samples_per_context: 16
   context_pool: 768

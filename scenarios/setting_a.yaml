@@ -1,4 +1,4 @@
-# Setting (a) of the paper: 5 humans, 7 robots, 50 POIs in a 2 km x 2 km area (SPEC section 2).
+# Setting (a) of the paper: 5 humans, 7 robots, 50 POIs in a 2 km x 2 km area (docs/model.md §2).
 type: surveillance
 name: setting_a
 description: paper setting (a), 5 humans, 7 robots, 50 POIs

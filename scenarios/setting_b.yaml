@@ -1,4 +1,4 @@
-# Setting (b) of the paper: 10 humans, 12 robots, 100 POIs in a 2 km x 2 km area (SPEC section 2).
+# Setting (b) of the paper: 10 humans, 12 robots, 100 POIs in a 2 km x 2 km area (docs/model.md §2).
 type: surveillance
 name: setting_b
 description: paper setting (b), 10 humans, 12 robots, 100 POIs

@@ -1,6 +1,6 @@
-# Setting (b) of the paper with a 30-minute mission: 10 humans, 12 robots, 100 POIs in a 2 km x 2 km area (SPEC section 2).
+# Setting (b) of the paper with a 30-minute mission: 10 humans, 12 robots, 100 POIs in a 2 km x 2 km area (docs/model.md §2).
 # A copy of setting_b.yaml (scenario files cannot inherit from another) but for its name and deadline_s:
-# a classification that ends after 1800 s scores 0 (SPEC section 4). Any setting takes another deadline
+# a classification that ends after 1800 s scores 0 (docs/model.md §4.6). Any setting takes another deadline
 # the same way.
 type: surveillance
 name: setting_b_30min

@@ -1,4 +1,4 @@
-# Setting (c) of the paper: 20 humans, 24 robots, 200 POIs in a 2 km x 2 km area (SPEC section 2).
+# Setting (c) of the paper: 20 humans, 24 robots, 200 POIs in a 2 km x 2 km area (docs/model.md §2).
 type: surveillance
 name: setting_c
 description: paper setting (c), 20 humans, 24 robots, 200 POIs

@@ -1,6 +1,6 @@
-# Setting (c) of the paper with a 30-minute mission: 20 humans, 24 robots, 200 POIs in a 2 km x 2 km area (SPEC section 2).
+# Setting (c) of the paper with a 30-minute mission: 20 humans, 24 robots, 200 POIs in a 2 km x 2 km area (docs/model.md §2).
 # A copy of setting_c.yaml (scenario files cannot inherit from another) but for its name and deadline_s:
-# a classification that ends after 1800 s scores 0 (SPEC section 4). Any setting takes another deadline
+# a classification that ends after 1800 s scores 0 (docs/model.md §4.6). Any setting takes another deadline
 # the same way.
 type: surveillance
 name: setting_c_30min

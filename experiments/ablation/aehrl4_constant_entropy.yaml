@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4's defaults without the entropy schedule (a constant 0.03).
 name: AeHRL4-constent
 scenario: surveillance

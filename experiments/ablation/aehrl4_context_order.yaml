@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4's defaults without the time order (order: context).
 name: AeHRL4-ctxorder
 scenario: surveillance

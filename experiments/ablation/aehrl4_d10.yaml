@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4's defaults at the paper's width d = 10 instead of 32.
 name: AeHRL4-d10
 scenario: surveillance

@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4's defaults without the attention fix (no pre-LN tokens, no A_pre in the Keys).
 name: AeHRL4-noattn
 scenario: surveillance

@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4's defaults without the time-aware running loads (time_loads: false).
 name: AeHRL4-noloads
 scenario: surveillance

@@ -1,4 +1,4 @@
-# The ablation of issue 12 (experiments/ablation_a.yaml):
+# One model of the ablation (experiments/ablation_a.yaml):
 # AeHRL4 with the paper's network exactly (paper: true: no attention fix, plan-state, time-aware loads or time
 # order), on the default trainer (its warm start and entropy schedule): every network ingredient out at once.
 name: AeHRL4-papernet

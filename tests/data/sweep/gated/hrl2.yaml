@@ -1,6 +1,6 @@
 # Test copy of hierarchies/hrl2.yaml trained by the gated trainer (tests/data/plugins/gate).
 # HRL2 (ablation): the AeHRL2 hierarchy without attention (recurrent embedding, mean pooled).
-# SPEC section 6; trainer settings documented in docs/training.md.
+# docs/model.md §6 (the decision hierarchy); trainer settings documented in docs/training.md.
 name: HRL2
 scenario: surveillance
 embedding: {type: recurrent, d: 32}
