@@ -1,4 +1,4 @@
-"""A context: one scenario instance (SPEC section 2) -- the team, the tasks, the area.
+"""A context: one scenario instance (docs/model.md §2.1) -- the team, the tasks, the area.
 
 Positions in metres, angles in radians. Validation is strict and structural; cross-field
 rules (unique ids, POIs inside the area and apart from each other and the base, known robot
@@ -67,7 +67,7 @@ class Task(StrictModel):
 
 
 class Context(StrictModel):
-    """The team and the mission. Entities keep their listed order (it breaks ties, SPEC 4)."""
+    """The team and the mission. Entities keep their listed order (it breaks ties, docs/model.md §4.3)."""
 
     area: Pair
     base: Pair

@@ -1,4 +1,4 @@
-"""A plan: the joint initial task assignment Omega (SPEC section 3), and its check against a context.
+"""A plan: the joint initial task assignment Omega (docs/model.md §3), and its check against a context.
 
 A plan that names an unknown task, robot or human, misses a task, repeats one, or has a route
 that disagrees with its assignments is rejected with an error naming the entry; nothing is
@@ -32,7 +32,7 @@ class Plan(StrictModel):
     routes: dict[Id, list[Id]] | None = None  #: per robot, the order it visits its tasks
 
     def to_data(self) -> dict:
-        """Plain data in the SPEC format (``routes`` omitted when absent)."""
+        """Plain data in the plan format of docs/model.md §3 (``routes`` omitted when absent)."""
         return self.model_dump(mode="json", exclude_none=True)
 
 

@@ -1,7 +1,7 @@
 """Robot types as data: speed and image quality by who co-controls (paper Table I).
 
 A robot type is registered by a plugin through ``aehrl_register_robot_types``; contexts name it
-in ``robots[].type``. Operator tiers follow SPEC section 4: W.LO / W.MO / W.HO, W.MO equals auto.
+in ``robots[].type``. Operator tiers follow docs/model.md §4.1: W.LO / W.MO / W.HO, W.MO equals auto.
 """
 
 from __future__ import annotations

@@ -59,7 +59,7 @@ class Scenario(Protocol):
       checking that a hierarchy's options cover the fields, rebuilding a scenario from a saved config;
     - ``context``/``contexts``: the seeded streams (``aehrl_core.domain.streams.context_rng``);
     - ``features``/``feature_dims``: per-entity inputs ``{"humans": (k, h), "robots": (i, r), "tasks": (j, w)}``;
-    - ``check``/``plan_from_indices``: a plan in the SPEC format to index arrays and back;
+    - ``check``/``plan_from_indices``: a plan in the format of docs/model.md §3 to index arrays and back;
     - ``compile``/``expected``: the fast path training scores with; ``simulate``: the full result;
     - ``fidelities``: the simulators ``simulate(fidelity=...)`` accepts (``aehrl simulate --fidelity``).
     """
@@ -124,7 +124,7 @@ class Scenario(Protocol):
 
 @runtime_checkable
 class PlanStateHook(Protocol):
-    """Optional: the plan-state a partial plan implies (SPEC 6.6), which plan-aware options read in ``A_pre``.
+    """Optional: the plan-state a partial plan implies (docs/model.md §6.6), which plan-aware options read in ``A_pre``.
 
     Without it (or with a hierarchy's ``paper: true``) no option sees a plan-state.
     """
@@ -154,7 +154,7 @@ class UpperBoundHook(Protocol):
 
 @runtime_checkable
 class OutcomeHook(Protocol):
-    """Optional: the exact outcome of a whole plan as network inputs (SPEC 6.7), which options read beside a
+    """Optional: the exact outcome of a whole plan as network inputs (docs/model.md §6.7), which options read beside a
     hierarchy's reference plan. Without it a reference still enters through its decisions alone.
 
     Outcomes come from the exact simulation (waiting included), scaled to stay O(1) when the team, the POIs and

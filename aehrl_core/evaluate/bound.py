@@ -1,4 +1,4 @@
-"""How far from optimal: the scenario's optional upper bound on a context's score (issue 11).
+"""How far from optimal: the scenario's optional upper bound on a context's score.
 
 A scenario may offer ``upper_bound(context) -> float | None``
 (:class:`~aehrl_core.domain.scenario.UpperBoundHook`): no plan's expected score on the

@@ -1,5 +1,5 @@
-"""Statistics of the comparison: Welch's two-sided t-test (SPEC), a paired t-test beside it, the paper's stars,
-and the seed-level statistics of several training seeds: Welch's test on the per-seed means, a two-level
+"""Statistics of the comparison: Welch's two-sided t-test (docs/model.md §7), a paired t-test beside it, the
+paper's stars, and the seed-level statistics of several training seeds: Welch's test on the per-seed means, a two-level
 bootstrap interval of the difference (seeds, then contexts) and Holm's correction over a family of tests.
 
 The tests are scipy's; only samples without spread are decided here (scipy gives nan, or a huge t from rounding).

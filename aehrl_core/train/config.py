@@ -33,7 +33,7 @@ class ImitationConfig(StrictModel):
 
 
 class PPOConfig(StrictModel):
-    """PPO on one-step hierarchical episodes (SPEC 6.5). Every option gets the plan's reward."""
+    """PPO on one-step hierarchical episodes (docs/model.md §6.5). Every option gets the plan's reward."""
 
     iterations: int = Field(120, ge=1, le=10_000_000)  #: PPO iterations (one batch of rollouts each)
     batch_contexts: int = Field(64, ge=1, le=65536)  #: training contexts per iteration

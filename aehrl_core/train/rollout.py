@@ -126,7 +126,7 @@ class Scorer:
         return self.map(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
 
     def references(self, keys: Sequence[ContextKey], name: str) -> list[Reference]:
-        """The baseline ``name``'s plan and its outcome for each context (SPEC 6.7), in the workers."""
+        """The baseline ``name``'s plan and its outcome for each context (docs/model.md §6.7), in the workers."""
         items = [(k, name) for k in keys]
         return self.map(_reference_work, items, local=lambda chunk: _references(self.scenario, self.cache, chunk))
 

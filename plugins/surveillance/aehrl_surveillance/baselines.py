@@ -3,7 +3,7 @@
 Both read the scenario's own model -- robot tables, image tables and the human model's success
 function -- off the compiled context, and return a :class:`Plan` with default routes.
 
-What good plans look like (SPEC section 4 note): the score has no time term, so the best plans
+What good plans look like (docs/model.md §4.4 Human model): the score has no time term, so the best plans
 send classifications to the strongest human(s), get high-quality images (a UGV whose capture a
 high-tier operator co-controls), and pace each classifier into the ideal workload band by slowing
 the robots that feed it (low-tier operators co-driving), while fatigue bounds how long that can

@@ -1,4 +1,4 @@
-"""An upper bound on a context's expected score, whatever the plan (issue 11).
+"""An upper bound on a context's expected score, whatever the plan.
 
 A POI's success probability can never exceed what the team could give it under ideal conditions:
 the best image quality a robot present can capture (alone, or co-captured by an operator of a tier

@@ -1,4 +1,4 @@
-"""Gymnasium environments of the surveillance scenario: one episode builds one plan (SPEC section 6).
+"""Gymnasium environments of the surveillance scenario: one episode builds one plan (docs/model.md §6).
 
 ``HierarchicalSurveillanceEnv`` runs the options of a hierarchy in order: each step fills the
 decision fields of the current option for every task; the step of the last option simulates the
@@ -28,7 +28,7 @@ then the entities in context order.
   ``sampled`` and ``sample_seed``.
 
 Rewards: ``"normalised"`` (default, what training uses) the expected score over the sum of points,
-``"expected"`` the raw expected score, ``"sampled"`` one sampled score (SPEC section 4) whose seed
+``"expected"`` the raw expected score, ``"sampled"`` one sampled score (docs/model.md §4.5) whose seed
 comes from ``self.np_random``. Contexts come from the ``split`` stream under ``seed_stream``; each
 ``reset`` draws the context index from ``self.np_random`` (uniform over ``[0, n_contexts)``) and
 nothing else, so a seeded reset gives the same context on every machine. ``reset(options=...)``

@@ -1,4 +1,4 @@
-"""Per-entity input features of the networks (SPEC section 6, item 1), as float32 arrays.
+"""Per-entity input features of the networks (docs/model.md §6.1), as float32 arrays.
 
 - human  (k, 8): sin h_c, sin h_s, cognitive-tier one-hot (3), skill-tier one-hot (3)
 - robot  (i, n_types + 6): type one-hot over the scenario's ``robot_types``, speed when co-driven

@@ -1,4 +1,4 @@
-"""The scenario generator of SPEC section 2: one context from one seeded numpy Generator.
+"""The scenario generator of docs/model.md §2.2: one context from one seeded numpy Generator.
 
 Draw order (fixed, so a seed means the same context everywhere): human cognitive tiers, their
 values, skill tiers, their values; robot types; POI coordinates (x, y per POI); difficulties.

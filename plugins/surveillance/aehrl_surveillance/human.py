@@ -1,4 +1,4 @@
-"""The human performance model of the paper (Eqs. 1-5, SPEC section 4).
+"""The human performance model of the paper (Eqs. 1-5, docs/model.md §4.4).
 
 ``P_hc = min(1, 0.5 + sin(h_c) E_f(w/3600) E_w(u) sin(h_s) F_s(t_bar))`` for a classification
 that starts at ``s``: ``w`` is the working duration (time on shift ``s`` by default, or the busy

@@ -1,4 +1,4 @@
-"""The exact outcome of a whole plan as network inputs (SPEC 6.7): the simulator's records, scaled.
+"""The exact outcome of a whole plan as network inputs (docs/model.md §6.7): the simulator's records, scaled.
 
 Where the plan-state (``plan_state.py``) estimates what partial decisions imply and ignores waiting, an
 outcome is what the event simulation of the whole plan gives, queueing included. Every time is a share of

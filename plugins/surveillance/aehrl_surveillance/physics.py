@@ -1,4 +1,4 @@
-"""The physics fidelity (SPEC section 5): leg durations measured in a pymunk 2D world.
+"""The physics fidelity (docs/model.md §5): leg durations measured in a pymunk 2D world.
 
 Only the legs change; the missions are then run by the same event loop as the kinematic
 fidelity (:func:`aehrl_surveillance.simulator.run_events`).
@@ -85,7 +85,7 @@ STEP_BUDGET = 20.0
 
 
 class PhysicsConfig(StrictModel):
-    """Parameters of the pymunk world of the physics fidelity (SPEC section 5)."""
+    """Parameters of the pymunk world of the physics fidelity (docs/model.md §5)."""
 
     dt: float = Field(0.05, gt=0, le=1.0)  #: physics step, seconds
     arrive_tolerance: float = Field(0.5, gt=0)  #: metres from the target that count as arrived

@@ -1,4 +1,4 @@
-"""Plan-state features of the surveillance scenario (SPEC 6.6): what upper decisions imply, in torch.
+"""Plan-state features of the surveillance scenario (docs/model.md §6.6): what upper decisions imply, in torch.
 
 :func:`plan_inputs` turns contexts into the tensors the estimates need (positions in metres, speeds,
 image tables, the operators' skill tiers); :func:`plan_state` reads them with the decisions known so far

@@ -1,4 +1,4 @@
-"""The surveillance robots and image tables (paper Tables I and II, SPEC section 4)."""
+"""The surveillance robots and image tables (paper Tables I and II, docs/model.md §4.1)."""
 
 from __future__ import annotations
 

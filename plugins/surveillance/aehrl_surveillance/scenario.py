@@ -42,7 +42,7 @@ Fidelity = Literal["kinematic", "physics"]
 
 
 class SurveillanceConfig(ScenarioConfig):
-    """A surveillance setting (SPEC section 2): team sizes, area, and the models used."""
+    """A surveillance setting (docs/model.md §2.2): team sizes, area, and the models used."""
 
     type: Literal["surveillance"] = "surveillance"
     name: str = "surveillance"
@@ -114,7 +114,7 @@ class SurveillanceScenario:
                                 robot_types=c.robot_types)
 
     def context(self, split: str, seed: int, index: int) -> Context:
-        """Context ``index`` of the ``split`` stream under ``seed`` (SPEC section 2)."""
+        """Context ``index`` of the ``split`` stream under ``seed`` (docs/model.md §2.2)."""
         return self.generate(context_rng(split, seed, index))
 
     def contexts(self, split: str, seed: int, count: int, start: int = 0) -> Iterator[Context]:
@@ -131,7 +131,7 @@ class SurveillanceScenario:
     def feature_dims(self) -> dict[str, int]:
         return {"humans": ft.HUMAN_DIM, "robots": ft.robot_dim(self.config.robot_types), "tasks": ft.TASK_DIM}
 
-    # -- plan-state (SPEC 6.6) ----------------------------------------------------------------
+    # -- plan-state (docs/model.md §6.6) -------------------------------------------------------
     def plan_inputs(self, contexts: Sequence[Context]) -> dict[str, np.ndarray]:
         """What :meth:`plan_state` reads, stacked over contexts of one team size."""
         # defers torch (plan_state.py): the simulator workers and the search baselines never build a network
@@ -150,7 +150,7 @@ class SurveillanceScenario:
 
         return plan_state(inputs, decisions, self.config.deadline_s, previous)
 
-    # -- outcome (SPEC 6.7) -------------------------------------------------------------------
+    # -- outcome (docs/model.md §6.7) ----------------------------------------------------------
     def outcome_dims(self) -> dict[str, int]:
         return dict(OUTCOME_DIMS)
 
@@ -209,7 +209,7 @@ class SurveillanceScenario:
 
     def simulate(self, context: Context, plan: Plan | IndexedPlan, *, fidelity: Fidelity | None = None,
                  seed: int | None = None, compiled: CompiledContext | None = None) -> SimulationResult:
-        """The full result of one plan (SPEC section 4): scores, makespan and every record."""
+        """The full result of one plan (docs/model.md §4.5): scores, makespan and every record."""
         indexed = plan if isinstance(plan, IndexedPlan) else self.check(plan, context)
         compiled = compiled or self.compile(context)
         fidelity = fidelity or self.config.fidelity

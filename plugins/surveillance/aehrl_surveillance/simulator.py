@@ -1,4 +1,4 @@
-"""The discrete-event mission simulator (SPEC section 4).
+"""The discrete-event mission simulator (docs/model.md §4).
 
 Humans are FIFO single servers. Because a queue is served strictly in request order
 (time, then robot index, then position in that robot's route), processing every request in
