@@ -1,4 +1,4 @@
-"""Planning with the simulator in the loop (issue 13): augmentation, best-of-N and polish from the policy's plans.
+"""Planning with the simulator in the loop: augmentation, best-of-N and polish from the policy's plans.
 
 The policy is a freshly built AeHRL4 (no training): what is tested is the machinery around it --
 transforms that leave the mission unchanged, plans mapped back exactly, the best kept, determinism,
@@ -71,7 +71,7 @@ def test_setting_a_has_its_base_at_the_centre_of_a_square(contexts):
 def test_a_transformed_context_and_the_mapped_back_plan_score_the_same(setting_a, contexts, copy):
     """By value, for random plans. Under a robot permutation the plans drive on their own: requests
     of several robots to one human at one instant (every first leg starts at t = 0) go to the lower
-    robot index (SPEC 4), so reordering robots may rightly change such a plan's score; that is why
+    robot index (docs/model.md §4.3), so reordering robots may rightly change such a plan's score; that is why
     :meth:`TrainedPolicy.assign` scores every candidate on the original context."""
     rng = np.random.default_rng(copy)
     for context in contexts:

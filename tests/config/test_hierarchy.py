@@ -1,4 +1,4 @@
-"""Hierarchy files (SPEC 6): the zoo validates and is the SPEC table; a broken file is reported at
+"""Hierarchy files (docs/model.md §6): the zoo validates and is that section's table; a broken file is reported at
 ``file:line:col key`` with the nearest valid name; the published JSON Schema and the authoring guide
 cannot drift from the code.
 """
@@ -34,7 +34,7 @@ def plugins():
     return default_plugins()
 
 
-# -- the zoo is the SPEC table -----------------------------------------------------------------
+# -- the zoo is the table of docs/model.md §6 ---------------------------------------------------
 
 GROUPS = {4: [["robot"], ["nav"], ["capture"], ["detect"]],
           3: [["robot"], ["nav", "capture"], ["detect"]],
@@ -42,10 +42,10 @@ GROUPS = {4: [["robot"], ["nav"], ["capture"], ["detect"]],
 
 
 def spec_row(stem: str) -> tuple[list[list[str]], list[str], list[list[int]]]:
-    """SPEC 6's table: ``(fields, encoder, indices of the predecessors)`` per option."""
+    """The table of docs/model.md §6: ``(fields, encoder, indices of the predecessors)`` per option."""
     if stem == "atrl":
         return [["robot", "nav", "capture", "detect"]], ["cross_attention"], [[]]
-    if stem == "wp1":  # not in the table (SPEC 6.7): one option over every field, reading the reference plan
+    if stem == "wp1":  # not in the paper (docs/model.md §6.7): one option over every field, reading the reference plan
         return [["robot", "nav", "capture", "detect"]], ["hca"], [[]]
     family, n = stem[:-1], int(stem[-1])
     groups = GROUPS[n]

@@ -1,4 +1,4 @@
-"""The reproduction's sweep files (issue 14): they validate, and every model of a setting trains on the same
+"""The reproduction's sweep files: they validate, and every model of a setting trains on the same
 budget in simulated plans (iterations x contexts per iteration x plans per context, no imitation warm start).
 
 Each cell's trainer config is rebuilt the way a cell builds it: its hierarchy's ``trainer:`` block, then the

@@ -1,4 +1,4 @@
-"""The upper bound beside every result (issue 11): evaluate, compare, the chart, simulate, and its absence."""
+"""The upper bound beside every result: evaluate, compare, the chart, simulate, and its absence."""
 
 from __future__ import annotations
 

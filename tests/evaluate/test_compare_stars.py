@@ -1,4 +1,4 @@
-"""Stars (SPEC 7) mark a significant lead of AeHRL, never a significant lag.
+"""Stars (docs/model.md §7) mark a significant lead of AeHRL, never a significant lag.
 
 Hand numbers: AeHRL4 [10, 12, 14, 16] and RA [100, 102, 104, 106] have means 13 and 103 and the same
 sample variance 20/3, so Welch's t = -90 / sqrt(2 * (20/3) / 4) = -49.295 on df = 6 (p ~ 5e-9, which

@@ -1,4 +1,4 @@
-"""SPEC 7 checked from outside: every number an evaluation reports, against a fresh simulation of the plans.
+"""docs/model.md §7 checked from outside: every number an evaluation reports, against a fresh simulation of the plans.
 
 Each contender's plans are made again here (the API's greedy and best-of-N plans, the baselines with the
 evaluation's fixed per-context seeds, written from their definition, ``SeedSequence(seed, spawn_key=(4, n))``),
@@ -44,7 +44,7 @@ def _draw_seed(stream: int, n: int) -> int:
 
 
 def _scores(scenario, context, plan, n: int) -> dict[str, float]:
-    """A fresh simulation of ``plan``, its scores recomputed from the task records (SPEC 4)."""
+    """A fresh simulation of ``plan``, its scores recomputed from the task records (docs/model.md §4.5)."""
     result = scenario.simulate(context, plan)
     records = [result.tasks[t.id] for t in context.tasks]  # context order
     draws = np.random.default_rng(_draw_seed(3, n)).random(len(records))

@@ -1,4 +1,4 @@
-"""The UI's comparison at a glance (issue 16): every contender's ``eval/aps`` among the top-level runs.
+"""The UI's comparison at a glance: every contender's ``eval/aps`` among the top-level runs.
 
 MLflow's runs table and chart view show top-level runs and collapse children; a default UI search is
 ``search_runs`` over the experiment's runs without a parent. Checked against a real server, with the

@@ -1,5 +1,5 @@
 """What a reader sees, read from matplotlib's own objects: the timeline's labels never overlap, the
-training curve counts whole iterations (issue 9)."""
+training curve counts whole iterations."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Pictures: each one is a readable PNG and its data is what SPEC 4 / 7 say it should show."""
+"""Pictures: each one is a readable PNG and its data is what docs/model.md §4 and §7 say it should show."""
 
 from __future__ import annotations
 
@@ -123,7 +123,7 @@ def test_timeline_classification_bars_read_p_and_points(queue, examples, tmp_pat
 
 
 def _nearest_neighbour(start, points: dict[str, tuple[float, float]]) -> list[str]:
-    """SPEC 3's default route, written again here: nearest first, ties to the task listed first."""
+    """The default route of docs/model.md §3, written again here: nearest first, ties to the task listed first."""
     left, here, route = dict(points), start, []
     while left:
         nearest = min(left, key=lambda t: math.dist(here, left[t]))  # min keeps the first of equals

@@ -1,4 +1,4 @@
-"""Seed-level statistics (issue 14): the training seed as the unit of ``aehrl compare``.
+"""Seed-level statistics: the training seed as the unit of ``aehrl compare``.
 
 Hand numbers used below. Per-seed arrays over three contexts:
 A = [[10, 12, 14], [11, 13, 15], [9, 12, 12]] has seed means 12, 13, 11 (variance 1);

@@ -1,4 +1,4 @@
-"""The comparison's statistics (SPEC 7): Welch's two-sided t-test, the paper's stars, ddof = 1."""
+"""The comparison's statistics (docs/model.md §7): Welch's two-sided t-test, the paper's stars, ddof = 1."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""AeHRL4 and its ablation AtHRL4 differ only by what upper decisions reach (SPEC 6.2, 6.4, 6.6).
+"""AeHRL4 and its ablation AtHRL4 differ only by what upper decisions reach (docs/model.md §6.2, §6.4, §6.6).
 
 Same hierarchy, same embeddings, same attention, same decoders: AtHRL4's weights fit AeHRL4 except
 for what reads ``A_pre`` (each HCA block's ``W_Ve``, its share of the output projection ``proj_e``,

@@ -1,4 +1,4 @@
-"""The decoder gives the plans it gave before it was made fast (issue 31), index for index.
+"""The decoder gives the plans it gave before it was made fast, index for index.
 
 ``tests/data/decoder_fixture.json`` holds what the step-by-step decoder of commit c0198bd decoded
 for fixed contexts from seed-0 policies: greedy, sampled with a seeded generator, and the choices of

@@ -1,4 +1,4 @@
-"""One network serves any team size, and ids are labels, not features (SPEC 6.1, 6.4).
+"""One network serves any team size, and ids are labels, not features (docs/model.md §6.1, §6.4).
 
 The candidates of every field are scored as tokens against the GRU state, so a policy built for
 setting a (5 humans, 7 robots, 50 POIs) decodes setting c (20, 24, 200) unchanged; the scenario

@@ -1,4 +1,4 @@
-"""``paper: true`` gives the paper's network exactly (SPEC 8), and the attention can learn to select.
+"""``paper: true`` gives the paper's network exactly (docs/model.md §8), and the attention can learn to select.
 
 The pinned numbers were produced by the model before the plan-aware extensions existed (commit
 fe25066, the same seed, contexts and torch build): under ``paper: true`` every parameter, every

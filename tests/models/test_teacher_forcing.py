@@ -1,4 +1,4 @@
-"""The two paths of the intra-option policy compute one distribution (SPEC 6.4).
+"""The two paths of the intra-option policy compute one distribution (docs/model.md §6.4).
 
 Decoding samples POI by POI; PPO's update scores the sampled actions in one teacher-forced pass.
 If the two disagreed, the PPO ratio would start away from 1 and the "old" log-probabilities would

@@ -1,4 +1,4 @@
-"""The upper bound on a context's score (issue 11): by value, with a deadline, and above every plan."""
+"""The upper bound on a context's score: by value, with a deadline, and above every plan."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Missions with a time limit (issue 15): the 30-minute settings, and a greedy that knows the deadline.
+"""Missions with a time limit (docs/model.md §4.6): the 30-minute settings, and a greedy that knows the deadline.
 
 Without a deadline the greedy's plans are pinned to the ones it made before it knew deadlines (the
 paper's objective is unchanged); with one it splits a robot's POIs when one robot cannot finish them.

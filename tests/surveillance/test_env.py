@@ -1,4 +1,4 @@
-"""The surveillance gymnasium environments (SPEC section 6): one episode builds one plan."""
+"""The surveillance gymnasium environments (docs/model.md §6): one episode builds one plan."""
 
 from __future__ import annotations
 

@@ -1,9 +1,9 @@
-"""The scenario generator pinned by value (SPEC section 2): a seed means the same context everywhere.
+"""The scenario generator pinned by value (docs/model.md §2.2): a seed means the same context everywhere.
 
-The numbers below were drawn once, independently of the generator, with numpy alone, following the
-SPEC: ``SeedSequence(seed, spawn_key=(split, index))`` (train 0, validation 1, evaluation 2) into a
-PCG64 ``Generator``; then the cognitive tiers (``integers(0, 3, k)``) and one uniform value per human
-in its tier, the skill tiers and values likewise, the robot types (``integers(0, 2, i)``: uav, ugv),
+The numbers below were drawn once, independently of the generator, with numpy alone, following
+docs/decisions.md ("Contexts and streams"): ``SeedSequence(seed, spawn_key=(split, index))`` (train 0,
+validation 1, evaluation 2) into a PCG64 ``Generator``; then the cognitive tiers (``integers(0, 3, k)``) and
+one uniform value per human in its tier, the skill tiers and values likewise, the robot types (``integers(0, 2, i)``: uav, ugv),
 the POIs (``uniform(0, 1, (j, 2)) * 2000``) and the difficulties (``integers(0, 3, j)``: easy, medium,
 hard). A change of draw order, of stream, or of tier ranges changes these numbers.
 """

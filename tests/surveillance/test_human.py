@@ -1,4 +1,4 @@
-"""The human performance model pinned to SPEC section 4 by value."""
+"""The human performance model pinned to docs/model.md §4.4 by value."""
 
 import math
 

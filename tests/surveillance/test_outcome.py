@@ -1,4 +1,4 @@
-"""The outcome hook (SPEC 6.7): the exact simulation's records of a whole plan, scaled, pinned by hand.
+"""The outcome hook (docs/model.md §6.7): the exact simulation's records of a whole plan, scaled, pinned by hand.
 
 Worked example 02 (tests/data/examples): two humans, a UGV R1 and a UAV R2, three POIs. Its records
 (expected.json) and the busy intervals they imply, by hand: H1 co-drives R1 to T1 over [0, 125], then R2

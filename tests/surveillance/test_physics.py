@@ -1,4 +1,4 @@
-"""The physics fidelity (SPEC section 5): leg times from a pymunk world, close to the kinematic ones."""
+"""The physics fidelity (docs/model.md §5): leg times from a pymunk world, close to the kinematic ones."""
 
 from __future__ import annotations
 
@@ -120,7 +120,7 @@ def test_physics_is_deterministic(setting_a):
 def test_spec_5_physics_expected_score_within_two_percent_of_the_points(setting_a):
     """Mean |physics - kinematic| expected score over 50 setting-a contexts with random plans <= 2 % of the points."""
     gaps, points, differ = [], [], 0
-    for index in range(50):  # the bound SPEC 5 states is over 50 contexts
+    for index in range(50):  # the bound of docs/model.md §5 is over 50 contexts
         compiled, choice = random_plan(setting_a, index)
         kinematic, _ = setting_a.expected(compiled, choice, fidelity="kinematic")
         physics, _ = setting_a.expected(compiled, choice, fidelity="physics")

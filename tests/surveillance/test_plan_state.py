@@ -1,4 +1,4 @@
-"""Plan-state features (SPEC 6.6) on a context small enough to compute by hand: two robots, two humans.
+"""Plan-state features (docs/model.md §6.6) on a context small enough to compute by hand: two robots, two humans.
 
 Base (0, 0) in a 2000 m square. H1: skill 0.7 (high tier), H2: skill 0.2 (low tier). R1 a UAV, R2 a
 UGV. T1 (300, 400) medium, T2 (600, 800) easy, T3 (0, 100) hard. Decisions: R1 gets T1 and T2, R2

@@ -1,4 +1,4 @@
-"""The mission simulator against SPEC section 4: worked examples, hand computations, queues."""
+"""The mission simulator against docs/model.md §4: worked examples, hand computations, queues."""
 
 import math
 

@@ -1,6 +1,6 @@
 """A seeded training run's first iterations, pinned by value: refactoring must leave every number as it was.
 
-Recorded on 2026-12 before the scenario contract and the import-graph work of issue 10 (two iterations of
+Recorded with the code before its scenario contract and import graph were reworked (two iterations of
 aehrl4 on setting_a, seed 3, tiny batches, in this process). A change that moves any number is a change of
 behaviour: explain it in its commit and re-record here, never loosen the tolerance.
 """

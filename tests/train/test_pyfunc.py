@@ -1,5 +1,5 @@
 """The trained model in MLflow is a pyfunc model: ``mlflow.pyfunc.load_model("runs:/<id>/model")`` plans,
-and ``aehrl_core.load_policy`` takes the same URI (issue 9)."""
+and ``aehrl_core.load_policy`` takes the same URI."""
 
 from __future__ import annotations
 

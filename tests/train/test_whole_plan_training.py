@@ -1,4 +1,4 @@
-"""Training a whole-plan model (SPEC 6.7): references come from the simulator workers once per context of
+"""Training a whole-plan model (docs/model.md §6.7): references come from the simulator workers once per context of
 the pool, the run is seeded end to end, a resumed run continues it exactly, and what comes back decodes in
 ``aehrl assign`` with its passes reported."""
 
