@@ -1,4 +1,4 @@
-"""Whole-plan options (SPEC 6.7): a reference plan above the first option, the non-autoregressive policy,
+"""Whole-plan options (docs/model.md §6.7): a reference plan above the first option, the non-autoregressive policy,
 passes. The untrained model plans what its reference plans; sampling and scoring given actions compute one
 distribution; several plans per context share one encoding without changing it; passes never lose the best
 plan so far, and a contender's score is its own plan's unless its name says ``+best``.
