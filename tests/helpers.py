@@ -71,6 +71,8 @@ def sweep_runs(uri: str, sweep_name: str | None, kind: str) -> list:
 
     client = MlflowClient(uri)
     experiment = client.get_experiment_by_name("aehrl")
+    if experiment is None:  # nothing was ever logged to this store
+        return []
     which = f"tags.`aehrl.sweep` = '{sweep_name}' and " if sweep_name else ""
     return client.search_runs([experiment.experiment_id], which + f"tags.`aehrl.kind` = '{kind}'")
 
