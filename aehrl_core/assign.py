@@ -309,7 +309,7 @@ class TrainedPolicy:
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
-        A model with a reference plan (SPEC 6.7) decodes ``passes`` times (default: its hierarchy's), each pass
+        A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each pass
         against the best plan so far; ``best`` also keeps the reference where it scores more.
         """
         return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,

@@ -2,7 +2,7 @@
 
 Default store: ``sqlite:///mlflow.db`` in the working directory (MLflow's file store is refused).
 Any database or ``http(s)://`` server URI works. Several processes can share one SQLite store:
-MLflow opens every session with ``PRAGMA busy_timeout = 20000``, so a writer waits up to 20 s for
+MLflow opens every SQLite connection with ``PRAGMA busy_timeout = 20000``, so a writer waits up to 20 s for
 another's lock (mlflow/store/db/utils.py), and ``MlflowClient.log_batch`` splits batches over
 MLflow's limits (100 params or tags, 1000 metrics per request) itself. Experiments are tagged for MLflow's model-training
 view and every run with its source (entry point, git commit): the tag names are below.

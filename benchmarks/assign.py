@@ -4,7 +4,7 @@ For settings a, b and c, ``N`` evaluation contexts at once (1, 8 and 64 by defau
 ``assign(context)``, one team at a time) through the run's policy with greedy decoding, and the
 surveillance plugin's ``greedy`` baseline (``plugins.baselines``) planning the same contexts one by
 one, in the same process and the same minute. ``ratio`` is the policy's time per plan over the
-greedy heuristic's (issue 31 asks for at most 2 on a and at most 1 on c, at one context).
+greedy heuristic's (docs/training.md, "Planning one team at a time").
 
 Each cell times whole calls (context features, plan-states, decoding and the plans' conversion) over
 ``--contexts`` contexts (16; several calls for ``N`` below it, one call for ``N`` above it), the median

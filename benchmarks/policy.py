@@ -14,8 +14,8 @@ Each figure is the median of up to ``--repeats`` timed passes (fewer once a cell
 ``--budget`` seconds), after one untimed warm-up pass on 8 of the contexts; context generation and
 feature extraction stay outside the clock. ``cpu/wall`` is process CPU time over wall time: near
 the thread count the CPUs were ours; far below it, something else was running (two torch threads
-beside other CPU-heavy processes on two cores can be 10-100x slower than one thread, see
-LEARNING-NOTES). ``--threads 2 1`` prints a table per thread count. The load average before and
+beside other CPU-heavy processes on two cores can be 10-100x slower than one thread,
+docs/training.md). ``--threads 2 1`` prints a table per thread count. The load average before and
 after says what else was running. Nothing here asserts on time.
 
     .venv/bin/python benchmarks/policy.py [--batch 256] [--repeats 3] [--threads 2 [1]] [--settings a b c]

@@ -1,4 +1,4 @@
-"""Simulator speed and the physics fidelity's SPEC section 5 figure.
+"""Simulator speed and the physics fidelity's figure of docs/model.md §5.
 
 Prints three small tables, all on one core in this one process (no workers):
 
@@ -7,7 +7,7 @@ Prints three small tables, all on one core in this one process (no workers):
     outside the clock;
 (b) what the physics fidelity costs per setting-a context: one random plan, seconds of CPU
     and of wall clock for ``scenario.expected(..., fidelity="physics")``;
-(c) the SPEC section 5 criterion on the same contexts and plans: mean |physics - kinematic|
+(c) the criterion of docs/model.md §5 on the same contexts and plans: mean |physics - kinematic|
     expected score, mean sum of points, and their ratio (must stay within 2 %).
 
 The load average before and after says what else was running. Nothing here asserts on time.
@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{figure['cpu_mean']:>11.3f} {figure['cpu_max']:>10.3f} {figure['wall_mean']:>12.3f}")
 
     ratio = figure["gap"] / figure["points"]
-    print(f"\n(c) SPEC section 5: mean |physics - kinematic| expected score over {args.contexts} contexts")
+    print(f"\n(c) docs/model.md, 5: mean |physics - kinematic| expected score over {args.contexts} contexts")
     print(f"{'mean |gap|':>11} {'max |gap|':>10} {'mean points':>12} {'ratio':>8} {'bound':>6}")
     print(f"{figure['gap']:>11.2f} {figure['gap_max']:>10.2f} {figure['points']:>12.1f} {ratio:>8.2%} "
           f"{SPEC_BOUND:>6.0%}  {'ok' if ratio <= SPEC_BOUND else 'OVER'}")

@@ -1,4 +1,4 @@
-"""A whole-plan model (SPEC 6.7) beside its reference and local search, on the same contexts, timed in one run.
+"""A whole-plan model (docs/model.md §6.7) beside its reference and local search, on the same contexts, timed in one run.
 
     python benchmarks/whole_plan.py RUN --setting setting_a --contexts 500 --search 8 \\
         --contenders "" +passes4+samples16 +passes8+samples16+best

@@ -54,7 +54,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--polish", type=int, default=0, metavar="CALLS",
                    help="then local search from the best plan for CALLS simulations; 0 = none")
     p.add_argument("--passes", type=int, metavar="K",
-                   help="a model with a reference plan (SPEC 6.7): decode K times, each pass against the best plan "
+                   help="a model with a reference plan (docs/model.md, 6.7): decode K times, each pass against the best plan "
                         "so far (default: its hierarchy's passes)")
     p.add_argument("--best", action="store_true",
                    help="a model with a reference plan: keep the reference where it scores more than every pass")

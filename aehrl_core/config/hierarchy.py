@@ -1,4 +1,4 @@
-"""Option hierarchies as data (SPEC section 6): which fields each option fills, which encoder it
+"""Option hierarchies as data (docs/model.md §6): which fields each option fills, which encoder it
 uses, and which predecessors' action embeddings enter its attention Value.
 
 Structure is validated by pydantic; the cross-checks (scenario fields covered exactly once,
@@ -28,7 +28,7 @@ class EmbeddingConfig(StrictModel):
     """The per-option recurrent embedding: per-attribute Linear + LeakyReLU, then an LSTM of ``d`` units."""
 
     #: ``recurrent`` (the paper's: Linear + LeakyReLU, then an LSTM over the entities in context order) or
-    #: ``linear`` (Linear + LeakyReLU + Linear per entity, no order: what a whole-plan model reads, SPEC 6.7)
+    #: ``linear`` (Linear + LeakyReLU + Linear per entity, no order: what a whole-plan model reads, docs/model.md §6.7)
     type: Literal["recurrent", "linear"] = "recurrent"
     d: int = Field(32, ge=2, le=1024,
                    description="feature width of every token (the paper's Fig. 5 uses 10)")
@@ -63,14 +63,14 @@ class HierarchyConfig(StrictModel):
                               description="{type: ppo, ...params}; see docs/hierarchies.md for the parameters")
     paper: bool = Field(False, description="the paper's network exactly: no pre-LN tokens, no A_pre in the Keys, "
                                            "no plan-state, no scaled sum in entity rows, no time-aware loads, "
-                                           "context order (SPEC 8)")
+                                           "context order (docs/model.md §8)")
     reference: str | None = Field(None, description="a registered baseline whose plan (computed once per context) "
                                                     "acts as an option above the first: its decisions and exact "
                                                     "outcome enter every option's A_pre, and the decoders mark its "
-                                                    "choice (SPEC 6.7); none: today's models exactly")
+                                                    "choice (docs/model.md §6.7); none: no reference")
     passes: int = Field(1, ge=1, le=64, description="with a reference: decodings per plan, each against the best "
                                                     "plan so far as its reference")
-    plan_state: bool = Field(True, description="false: options with predecessors get no plan-state (SPEC 6.6): none in "
+    plan_state: bool = Field(True, description="false: options with predecessors get no plan-state (docs/model.md §6.6): none in "
                                                "A_pre, and their loads and order use the context-only estimates a "
                                                "blind option gets (an ablation)")
 

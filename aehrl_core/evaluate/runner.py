@@ -1,4 +1,4 @@
-"""``aehrl evaluate``: every contender on the same unseen contexts of the evaluation stream (SPEC 7).
+"""``aehrl evaluate``: every contender on the same unseen contexts of the evaluation stream (docs/model.md §7).
 
 Contenders are trained checkpoints (greedy decoding; ``--samples N`` adds a best-of-N row) and
 registered baselines (``random`` is the paper's RA, with a fixed seed; ``local_search@8000`` sets a

@@ -1,4 +1,4 @@
-"""The predecessor action embedding ``A_pre`` of an HCA (SPEC 6.2).
+"""The predecessor action embedding ``A_pre`` of an HCA (docs/model.md §6.2).
 
 ``A_pre`` has one row per fused token (humans, robots, tasks, in that order):
 - a task's row is the sum over the predecessor options' fields of a per-field Linear of the chosen

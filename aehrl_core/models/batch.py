@@ -20,7 +20,7 @@ class ContextBatch:
 
     Shapes: humans (B, k, h), robots (B, i, r), tasks (B, j, w), task_xy (B, j, 2) in area units;
     plan_inputs[name] (B, ...): what the scenario's plan-state hook reads (empty without one);
-    reference[field] (B, j) long: a reference plan's decisions (SPEC 6.7; empty without one);
+    reference[field] (B, j) long: a reference plan's decisions (docs/model.md §6.7; empty without one);
     outcome[a] (B, n_a, p_a): that plan's exact outcome (empty without a reference or an outcome hook).
     """
 

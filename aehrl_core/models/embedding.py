@@ -1,4 +1,4 @@
-"""Recurrent embedding (paper Sec. III-B, SPEC 6.1): per attribute a Linear + LeakyReLU, then an
+"""Recurrent embedding (paper Sec. III-B, docs/model.md §6.1): per attribute a Linear + LeakyReLU, then an
 LSTM of ``d`` units over the entities in context order; its per-step outputs are the tokens."""
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ class LinearEmbedding(nn.Module):
     """``embedding: {type: linear}``: per attribute Linear + LeakyReLU + Linear, each entity on its own.
 
     No recurrence over the entities, so no order among them: renaming or reordering a team reorders the
-    tokens and nothing else (what a whole-plan model reads, SPEC 6.7). Same shapes as :class:`RecurrentEmbedding`.
+    tokens and nothing else (what a whole-plan model reads, docs/model.md §6.7). Same shapes as :class:`RecurrentEmbedding`.
     """
 
     def __init__(self, dims: dict[str, int], d: int) -> None:

@@ -1,11 +1,11 @@
 """The policy over options: runs a hierarchy's options in order, building each HCA's ``A_pre`` from
-the decisions of the options it names as predecessors (SPEC 6).
+the decisions of the options it names as predecessors (docs/model.md §6).
 
 Each option owns its recurrent embedding, its encoder, its intra-option policy and its value head
 on ``c_w``. The returned :class:`PolicyOut` carries what PPO needs: per-option log-probabilities and
 entropies per decision, and per-option values.
 
-When the scenario has a plan-state hook (SPEC 6.6) and the hierarchy is not ``paper: true``, an
+When the scenario has a plan-state hook (docs/model.md §6.6) and the hierarchy is not ``paper: true``, an
 option with predecessors gets the plan-state of every decision above it (in ``A_pre`` and in its
 decoder's running loads); an option without predecessors (the first one, AtHRL's, HRL's, AtRL's)
 gets only what the context alone implies (its decoder's job estimates): it stays blind to upper
@@ -61,7 +61,7 @@ class Option(nn.Module):
         self.embedding, self.encoder, self.policy = embedding, encoder, policy
         self.action = ActionEmbedding(predecessor_fields, d, plan_dims=plan_dims, paper=paper) \
             if predecessor_fields else None
-        #: the reference plan as the option above the first (SPEC 6.7): its decisions and outcome, in A_pre
+        #: the reference plan as the option above the first (docs/model.md §6.7): its decisions and outcome, in A_pre
         self.reference = ActionEmbedding(reference_fields, d, plan_dims=outcome_dims) if reference_fields else None
         self.sees_plan = self.action is not None and bool(plan_dims)
         self.capabilities = Capabilities.of(policy)
@@ -184,7 +184,7 @@ class HierarchicalPolicy(nn.Module):
         return batch.with_reference([r.choice for r in references], outcomes)
 
     def plans(self, contexts: Sequence[Context], actions: dict[str, torch.Tensor]) -> list[Plan]:
-        """Plans in the SPEC format for the decoded ``actions``."""
+        """Plans in the format of docs/model.md §3 for the decoded ``actions``."""
         arrays = {f: a.cpu().numpy() for f, a in actions.items()}
         return [self.scenario.plan_from_indices(ctx, {f: arrays[f][n] for f in arrays})
                 for n, ctx in enumerate(contexts)]

@@ -1,4 +1,4 @@
-"""What a scenario's plan-state hook returns (SPEC 6.6): the implications of the decisions so far.
+"""What a scenario's plan-state hook returns (docs/model.md §6.6): the implications of the decisions so far.
 
 A scenario offers ``plan_inputs(contexts)`` (arrays the estimates need, carried by the
 :class:`~aehrl_core.models.batch.ContextBatch`) and ``plan_state(inputs, decisions, previous)`` (``previous``: the plan-state of fewer decisions of the

@@ -1,4 +1,4 @@
-"""A hierarchy's reference plan (SPEC 6.7): a registered baseline's plan per context and its exact outcome.
+"""A hierarchy's reference plan (docs/model.md §6.7): a registered baseline's plan per context and its exact outcome.
 
 The reference acts as an option above the first: its decisions and the scenario's outcome rows of it
 (:class:`~aehrl_core.domain.scenario.OutcomeHook`) enter every option's ``A_pre``, and the decoders mark its

@@ -1,4 +1,4 @@
-"""PPO for the one-step hierarchical episode (SPEC 6.5): one :meth:`PPOTrainer.iteration` at a time.
+"""PPO for the one-step hierarchical episode (docs/model.md §6.5): one :meth:`PPOTrainer.iteration` at a time.
 
 Per iteration: ``batch_contexts`` fresh contexts from the training stream, ``samples_per_context``
 plans sampled for each, every plan scored by the simulator, every option rewarded with the plan's
@@ -111,7 +111,7 @@ class PPOTrainer:
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=config.lr)
         self.iterations_done = 0
         self._validation: ContextBatch | None = None
-        self._references: dict = {}  #: per context key, the hierarchy's reference plan (SPEC 6.7)
+        self._references: dict = {}  #: per context key, the hierarchy's reference plan (docs/model.md §6.7)
         self._rows: dict = {}  #: per context key of a pool, its row of the batch
         self._pool: dict = {}  #: per context key of a pool, the context
         self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None

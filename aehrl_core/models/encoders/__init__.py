@@ -22,5 +22,5 @@ class EncoderOut:
 
 
 def mean_pool(c: dict[str, torch.Tensor]) -> torch.Tensor:
-    """c_w: the mean of the three per-attribute means (SPEC 6.3). Shapes: c[a] (B, n_a, d) -> (B, d)."""
+    """c_w: the mean of the three per-attribute means (docs/model.md §6.3). Shapes: c[a] (B, n_a, d) -> (B, d)."""
     return torch.stack([c[a].mean(dim=1) for a in ATTRIBUTES], dim=0).mean(dim=0)

@@ -1,4 +1,4 @@
-"""Hierarchical cross-attribute attention (paper Sec. III-C, SPEC 6.2).
+"""Hierarchical cross-attribute attention (paper Sec. III-C, docs/model.md §6.2).
 
 For each target attribute t (humans, robots, tasks) of an option:
 ``Q = x_t W_Q``, ``K = x_f W_K``, ``V = concat_features(x_f W_Vf, A_pre W_Ve)`` with
@@ -11,7 +11,7 @@ the same linear map with its weight split into the rows that read each Value par
 ``W_Ve = 0`` (or no ``A_pre``) HCA computes exactly what cross-attribute attention computes from
 the same weights -- the ablation AtHRL differs from AeHRL only by ``A_pre``.
 
-Two extensions (SPEC 6.2 and 8), on by default and off under a hierarchy's ``paper: true``:
+Two extensions (docs/model.md §6.2 and §8), on by default and off under a hierarchy's ``paper: true``:
 ``pre_norm`` layer-normalises the tokens before the Q/K/V projections (the recurrent embedding's
 tokens differ across entities by a few hundredths, too little for the softmax to choose), and
 ``action_keys`` adds ``A_pre W_Ke`` to the Keys, so a token can find the rows upper decisions tie to it.
@@ -43,7 +43,7 @@ class AttentionConfig(StrictModel):
     tied_init: float | None = Field(None, gt=0, le=100)  #: W_K starts as W_Q, both orthogonal x this (None: default)
     action_keys: bool = True  #: A_pre enters the Keys too (HCA only)
     #: blocks stacked per attribute: layer ``l + 1`` reads layer ``l``'s tokens, every layer the same ``A_pre``
-    #: (a whole-plan model attends twice, SPEC 6.7); the attention returned is the last layer's
+    #: (a whole-plan model attends twice, docs/model.md §6.7); the attention returned is the last layer's
     layers: int = Field(1, ge=1, le=8)
 
 

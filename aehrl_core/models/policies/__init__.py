@@ -1,1 +1,1 @@
-"""Intra-option policies (SPEC 6.4): ``gru`` (the paper's pointer decoder) and ``nar`` (whole-plan, one pass)."""
+"""Intra-option policies (docs/model.md §6.4): ``gru`` (the paper's pointer decoder) and ``nar`` (whole-plan, one pass)."""

@@ -1,4 +1,4 @@
-"""The intra-option policy (SPEC 6.4): a GRU run over the POIs in context order, pointer heads per field.
+"""The intra-option policy (docs/model.md §6.4): a GRU run over the POIs in context order, pointer heads per field.
 
 At POI ``t`` the GRU reads ``c_w``, the POI's row of ``c_ts`` and the embedding of this option's own
 decision at ``t - 1`` (a learned start token at ``t = 0``). Each field's logits score its candidates'
@@ -6,10 +6,10 @@ tokens (robots or humans from ``c_rc``/``c_hf`` plus a learned auto/onboard toke
 so one network serves any team size. Fields of one POI are decoded in the order listed, each
 conditioned on the fields chosen before it there.
 
-Running loads (LEARNING-NOTES: they help the decoder) enter the candidates' keys: how many of this
+Running loads (they help the decoder) enter the candidates' keys: how many of this
 option's earlier POIs chose the candidate (scaled by candidates / POIs) and, for robots, the distance
 from this POI to the centroid of, and to the last of, the robot's earlier POIs. With ``time_loads``
-(SPEC 6.4; off under a hierarchy's ``paper: true``) they are in seconds where the scenario's
+(docs/model.md §6.4; off under a hierarchy's ``paper: true``) they are in seconds where the scenario's
 plan-state estimates jobs: for a human candidate the hours this option's earlier decisions gave it,
 the busy share of its window before this POI's job and the hour at which that job would start behind
 them (with a deadline: the hours by which it would end after the deadline, so a late job shows as
@@ -47,7 +47,7 @@ HOUR = 3600.0
 class GRUPolicyConfig(StrictModel):
     logit_clip: float = Field(10.0, gt=0)  #: logits are ``clip * tanh(q.k / (sqrt(d) clip))``, a soft cap
     load_features: bool = True  #: running loads of this option's own decisions in the keys
-    time_loads: bool = True  #: loads in seconds from the plan-state's job estimates (SPEC 6.4)
+    time_loads: bool = True  #: loads in seconds from the plan-state's job estimates (docs/model.md §6.4)
     order: Literal["context", "time"] = "time"  #: the POIs' walk: context order or estimated image-ready time
 
 

@@ -1,4 +1,4 @@
-"""The non-autoregressive intra-option policy (SPEC 6.7): every POI decided at once against a reference plan.
+"""The non-autoregressive intra-option policy (docs/model.md §6.7): every POI decided at once against a reference plan.
 
 Given a whole reference plan (the hierarchy's ``reference:``, or the best plan of an earlier pass), the
 encoder's tokens already carry what that plan does and how it turns out; so a field's decision at a POI
