@@ -19,7 +19,7 @@ from aehrl_core.train.run import resolve_trainer
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 MODELS = {"aehrl4", "aehrl3", "aehrl2", "athrl4", "hrl4", "atrl"}
-#: the issue's minimum seeds per model and setting
+#: the minimum seeds per model and setting (docs/results.md)
 SEEDS = {"a": {"aehrl4": 5, "athrl4": 5, "hrl4": 5, "atrl": 5, "aehrl3": 3, "aehrl2": 3},
          "b": dict.fromkeys(MODELS, 3), "c": dict.fromkeys(MODELS, 3)}
 
