@@ -229,7 +229,7 @@ class TrainedPolicy:
 
     def _passes(self, contexts: Sequence[Context], *, samples: int, seed: int, augment: int, symmetries: bool,
                 passes: int, best: bool) -> Decoded:
-        """A reference model's plans (docs/model.md 6.7): ``passes`` decodings, each against the best plan so far.
+        """A reference model's plans (docs/model.md §6.7): ``passes`` decodings, each against the best plan so far.
 
         Pass 1 decodes against the hierarchy's reference (its baseline's plan); each pass decodes every copy as
         :meth:`_choices` does and keeps its best plan if it beats the best so far, which becomes the next pass's
@@ -283,7 +283,7 @@ class TrainedPolicy:
                                           symmetries=symmetries, passes=passes, best=best)
         elif passes not in (None, 1) or best:
             raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
-                                "`reference:` (docs/model.md 6.7)")
+                                "`reference:` (docs/model.md §6.7)")
         else:
             choices, trace = self._choices(contexts, samples, seed, augment, symmetries), None
         if polish:

@@ -19,6 +19,7 @@ from aehrl_core.config.loader import Document, document_from, read_document, val
 from aehrl_core.config.parts import PartSpec, resolve
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import LocatedValueError
+from aehrl_core.models.policies.protocol import Capabilities
 from aehrl_core.plugins import Plugins, default_plugins, nearest
 
 Name = str
@@ -122,7 +123,7 @@ class HierarchyConfig(StrictModel):
                                         f"{heads} heads do not divide the embedding width d={self.embedding.d}: "
                                         f"use a divisor of {self.embedding.d} or set head_dim")
             policy_cls, _ = resolve(option.policy, plugins.policies, ("options", n, "policy"))
-            reads_reference = getattr(policy_cls, "reads_reference", False)
+            reads_reference = Capabilities.of(policy_cls).reads_reference
             uses = getattr(encoder, "uses_predecessors", False)
             if self.reference is None and reads_reference:
                 raise LocatedValueError(("options", n, "policy", "type"),
@@ -135,7 +136,7 @@ class HierarchyConfig(StrictModel):
                                             "reference every option's encoder takes A_pre (hca)")
                 if not reads_reference:
                     readers = [name for name in plugins.policies.names()
-                               if getattr(plugins.policies.get(name), "reads_reference", False)]
+                               if Capabilities.of(plugins.policies.get(name)).reads_reference]
                     raise LocatedValueError(("options", n, "policy", "type"),
                                             f"policy '{option.policy.type}' does not mark the reference's choice; "
                                             f"with a reference use {' or '.join(readers) or 'a policy that does'}")

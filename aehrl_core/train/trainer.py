@@ -304,7 +304,7 @@ class PPOTrainer:
                            reference: dict[str, torch.Tensor]) -> dict[str, float]:
         """The reference plans' mean score on these contexts, the plans' mean score over it, and
         ``changed_vs_reference``: the share of decisions (a field at a POI, over every plan) that differ from the
-        reference plan's (docs/model.md 6.7).
+        reference plan's (docs/model.md §6.7).
 
         Shapes: score (B * N,), actions[field] (B * N, j), reference[field] (B, j).
         """

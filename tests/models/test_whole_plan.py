@@ -56,14 +56,19 @@ def test_sampling_and_scoring_given_actions_are_one_distribution(build, contexts
     assert changed > 0  # sampling explores away from the reference
 
 
-def test_several_plans_per_context_share_one_encoding_without_changing_it(build, batch_a):
+@pytest.mark.parametrize("hierarchy", ["aehrl4", WP_SMALL, WP_FOUR], ids=["aehrl4", "nar", "nar-four-options"])
+def test_several_plans_per_context_share_one_encoding_without_changing_it(build, contexts_a, hierarchy):
     """``repeat`` encodes each context once where an option sees no earlier decision: the same scores as the
-    repeated batch, gradients included (the AeHRL4 path: its first option shares, the others do not)."""
-    policy = build("aehrl4")
+    repeated batch, gradients included. AeHRL4's first option shares its encoding and the others do not; ``nar``
+    (``shares_repeats``) also computes each context's distribution once and gets the per-context reference."""
+    policy = build(hierarchy)
+    batch = policy.batch(contexts_a)
     with torch.no_grad():
-        rolled = policy(batch_a.repeat(3), generator=torch.Generator().manual_seed(0))
-    shared = policy(batch_a, rolled.actions, repeat=3)
-    plain = policy(batch_a.repeat(3), rolled.actions)
+        rolled = policy(batch.repeat(3), generator=torch.Generator().manual_seed(0))
+    shared = policy(batch, rolled.actions, repeat=3)
+    plain = policy(batch.repeat(3), rolled.actions)
+    for a, b in zip(shared.entropy, plain.entropy):
+        assert torch.allclose(a, b, atol=ATOL, rtol=0)
     for a, b in zip(shared.logp, plain.logp):
         assert torch.allclose(a, b, atol=ATOL, rtol=0)
     assert torch.allclose(shared.values, plain.values, atol=ATOL, rtol=0)
@@ -121,6 +126,32 @@ def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_s
         mine = setting_a.simulate(context, one[n]).expected
         assert mine == pytest.approx(raw, abs=1e-9)
         assert setting_a.simulate(context, best[n]).expected == pytest.approx(max(raw, reference), abs=1e-9)
+
+
+def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setting_a, contexts_a, monkeypatch):
+    """Pass 1 decodes against greedy's plan, pass 2 against pass 1's best plan (what ``passes=1`` returns)."""
+    from aehrl_core.assign import TrainedPolicy
+
+    trained = TrainedPolicy(build(WP_SMALL), setting_a, {"model": "WP1-small"}, "memory")
+    with torch.no_grad():  # no bonus on the reference's choice: pass 1's plans are not greedy's
+        for b in trained.policy.options[0].policy.bias.values():
+            b.fill_(0.0)
+    first = trained.assign_many(contexts_a, passes=1, samples=4, seed=1)
+    seen = []  # the reference plan of every batch the policy decodes, per field (contexts, j)
+    forward = trained.policy.forward
+    monkeypatch.setattr(trained.policy, "forward",
+                        lambda batch, *a, **kw: seen.append({f: t.tolist() for f, t in batch.reference.items()})
+                        or forward(batch, *a, **kw))
+    trained.assign_many(contexts_a, passes=2, samples=4, seed=1)
+    def lists(plan, context):
+        return {f: list(map(int, a)) for f, a in setting_a.check(plan, context).choice.items()}
+
+    greedy = [lists(setting_a.plugins.baselines.get("greedy")(setting_a, c), c) for c in contexts_a]
+    best_of_one = [lists(plan, c) for plan, c in zip(first, contexts_a)]
+    assert len(seen) == 2  # one forward pass per pass: greedy and sampled plans together
+    assert [{f: seen[0][f][n] for f in seen[0]} for n in range(len(contexts_a))] == greedy
+    assert [{f: seen[1][f][n] for f in seen[1]} for n in range(len(contexts_a))] == best_of_one
+    assert best_of_one != greedy  # pass 1 changed something, so the two references differ
 
 
 def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):

@@ -63,3 +63,37 @@ def test_every_member_of_the_contract_is_documented_and_surveillance_has_them(se
         for name in members:
             assert f"`{name}" in docs, f"{protocol.__name__}.{name} is not documented in docs/hooks.md"
         assert isinstance(setting_a, protocol)
+
+
+#: a whole-plan hierarchy for the minimal scenario: random's plan as the reference, one nar option
+WHOLE = {"name": "MinimalWhole", "scenario": "minimal", "reference": "random", "passes": 2,
+         "embedding": {"type": "linear", "d": 8},
+         "options": [{"name": "plan", "fields": ["robot", "detect"], "encoder": {"type": "hca", "heads": 1},
+                      "policy": {"type": "nar"}}]}
+
+
+def test_a_reference_without_the_outcome_hook_enters_through_its_decisions_alone(minimal_plugin, tmp_path,
+                                                                                  one_torch_thread):
+    """The minimal scenario has no ``outcome``: the reference plan's decisions reach A_pre and the policy's bias, no
+    outcome rows; the model trains, and assign decodes its passes against random's plan."""
+    from aehrl_core.config.hierarchy import load_hierarchy
+    from aehrl_core.domain.scenario import OutcomeHook
+    from aehrl_core.models.hierarchy import build_policy
+    from aehrl_core.models.reference import baseline_choice
+
+    scenario = ae.load_scenario(MINIMAL / "minimal.scenario.yaml")
+    assert not isinstance(scenario, OutcomeHook)
+    config = load_hierarchy(WHOLE, plugins=scenario.plugins)
+    policy = build_policy(config, scenario, scenario.plugins, seed=0)
+    contexts = [scenario.context("evaluation", 0, n) for n in range(2)]
+    batch = policy.batch(contexts)
+    assert batch.outcome == {}
+    for n, context in enumerate(contexts):
+        for field, values in baseline_choice(scenario, context, "random").items():
+            assert batch.reference[field][n].tolist() == list(values)
+    run = ae.train_model(config, scenario, iterations=1, seed=0, out=tmp_path / "run", tracking=False,
+                         overrides={**TINY, "imitation.iterations": 0}, progress=False)
+    rows = [json.loads(line) for line in (run.out / "metrics.jsonl").read_text().splitlines()]
+    assert 0 <= rows[0]["val/changed_vs_reference"] <= 1 and rows[0]["val/reference_score_mean"] > 0
+    plans, trace = ae.load_policy(run.out).assign_with_trace(contexts, samples=2)
+    assert len(plans) == 2 and all(len(t) == 3 for t in trace)  # the reference's score, then two passes

@@ -17,13 +17,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
-import torch
 from pydantic import BaseModel
 
 from aehrl_core.domain.fields import DecisionField
-from aehrl_core.models.plan_state import PlanState
+
+if TYPE_CHECKING:  # torch-free at run time: config/hierarchy.py reads Capabilities while validating a file
+    import torch
+
+    from aehrl_core.models.plan_state import PlanState  # types only: it imports torch
 
 
 @dataclass
