@@ -149,6 +149,11 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
     (["--iterations", "0"], "demo: --iterations must be at least 1, got 0"),
     (["--search-budget", "-5"], "demo: --search-budget must be at least 1, got -5"),
     (["--jobs", "0"], "demo: --jobs must be at least 1, got 0"),
+    (["--episodes", "1"], "demo: --episodes must be at least 2, got 1 (standard deviations and t-tests need two "
+                          "contexts)"),
+    (["--scale", "0"], "demo: --scale must be a positive number, got 0"),
+    (["--scale", "-0.5"], "demo: --scale must be a positive number, got -0.5"),
+    (["--scale", "nan"], "demo: --scale must be a positive number, got nan"),
     (["--set", "lr"], "demo: --set: expected KEY=VALUE, got 'lr'"),
     (["--scenario", "setting_z"], "demo: setting_z: no scenario file or known scenario named 'setting_z' (known: "
                                   f"{', '.join(known_names('scenarios'))})"),

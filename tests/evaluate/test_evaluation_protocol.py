@@ -116,3 +116,27 @@ def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, ch
     assert not parts.exists()
     assert [(c["label"], _per_context(c)) for c in again["contenders"]] == \
         [(c["label"], _per_context(c)) for c in report["contenders"]]
+
+
+def test_a_long_evaluation_says_how_long_before_it_goes_on(tmp_path, monkeypatch, capsys):
+    from aehrl_core.evaluate import runner
+
+    monkeypatch.setattr(runner, "ANNOUNCE_S", 0.0)  # any contender counts as long
+    timed = []
+    plan_baseline = runner._run_baseline
+
+    def first_timed(scenario, name, index, seed, budget):
+        row = plan_baseline(scenario, name, index, seed, budget)
+        timed.append((name, index, row["seconds"]))
+        return row
+
+    monkeypatch.setattr(runner, "_run_baseline", first_timed)
+    evaluate([f"local_search@{BUDGET}", "greedy"], "setting_a", episodes=3, seed=SEED, out=tmp_path / "e.json",
+             workers=0, tracking=False, progress=False)
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 2 and timed[0][:2] == (f"local_search", 0)
+    first = timed[0][2]
+    assert lines[0] == (f"evaluate: local_search@{BUDGET} on 2 more contexts: about {2 * first:.0f} s "
+                        f"({first:.1f} s a plan, 1 at a time); fewer --episodes or a smaller budget (NAME@CALLS) "
+                        "is quicker")
+    assert lines[1].startswith("evaluate: greedy on 2 more contexts: about ")
