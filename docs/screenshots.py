@@ -16,16 +16,16 @@ import shutil
 import subprocess
 import sys
 import tempfile
-import urllib.parse
 from pathlib import Path
 
+from aehrl_core.cli.experiment import charts_url, runs_url
 from aehrl_core.errors import AehrlError
 from aehrl_core.tracking import EXPERIMENT, resolve_uri, start_server, stop_server
 
-#: (file, view mode, search filter, window size): the UI's own URL parameters choose the view and the
-#: runs; the chart view gets the evaluation runs only, so that its first charts are eval/aps and the rest
-SHOTS = (("mlflow-runs-table.png", "TABLE", "", (1600, 900)),
-         ("mlflow-runs-chart.png", "CHART", "tags.aehrl.kind = 'evaluation'", (1600, 1000)))
+#: (file, page, window size): the two pages ``aehrl ui`` prints, the runs table and the chart view of the
+#: evaluation runs (its first chart eval/aps, a bar per contender), chosen by the UI's own URL parameters
+SHOTS = (("mlflow-runs-table.png", runs_url, (1600, 900)),
+         ("mlflow-runs-chart.png", charts_url, (1600, 1000)))
 BROWSERS = ("chromium", "chromium-browser", "google-chrome")
 
 
@@ -36,15 +36,13 @@ def browser() -> str:
     raise AehrlError("no Chromium found: apt-get install -y chromium (Debian) or put chromium on PATH")
 
 
-def page(url: str, experiment_id: str, mode: str, search: str) -> str:
-    query = urllib.parse.urlencode({"compareRunsMode": mode, "searchFilter": search})
-    return f"{url}/#/experiments/{experiment_id}/runs?{query}"
-
-
 def screenshot(chromium: str, address: str, out: Path, size: tuple[int, int], wait_ms: int) -> None:
     """One page as PNG; a fresh profile each time (the UI keeps its view settings in local storage)."""
     with tempfile.TemporaryDirectory() as profile:
+        # every compositor stage before each frame: without it the chart view was often shot with its charts
+        # still loading
         cmd = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
+               "--run-all-compositor-stages-before-draw",
                f"--user-data-dir={profile}", f"--window-size={size[0]},{size[1]}",
                f"--virtual-time-budget={wait_ms}", f"--screenshot={out}", address]
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=120 + wait_ms / 1000)
@@ -70,8 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         proc, url = start_server(uri)
         try:
-            for name, mode, search, size in SHOTS:
-                screenshot(chromium, page(url, experiment.experiment_id, mode, search), args.out / name, size,
+            for name, page, size in SHOTS:
+                screenshot(chromium, page(url, experiment.experiment_id), args.out / name, size,
                            args.wait_ms)
                 print(args.out / name)
         finally:

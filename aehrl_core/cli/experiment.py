@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import urllib.parse
 
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
 from aehrl_core.signals import interrupt_on_sigterm
-from aehrl_core.tracking import EXPERIMENT, Tracker, check_reachable, resolve_uri, start_server, stop_server
+from aehrl_core.tracking import (EXPERIMENT, TAG_KIND, Tracker, check_reachable, resolve_uri, start_server,
+                                 stop_server)
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -84,7 +86,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def add_ui(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("ui", help="start the MLflow UI on 127.0.0.1 for this project's store; "
-                                       "prints the page of its experiment's runs")
+                                       "prints the page of its experiment's runs and the chart view of "
+                                       "its evaluations")
     p.add_argument("--tracking-uri", help="store to show (default: sqlite:///mlflow.db here)")
     p.add_argument("--port", type=int, default=5000, help="port on 127.0.0.1")
     p.set_defaults(handler=cmd_ui)
@@ -95,6 +98,20 @@ def runs_url(server: str, experiment_id: str) -> str:
     return f"{server}/#/experiments/{experiment_id}/runs"
 
 
+#: the runs the chart view shows: the evaluation runs, one per contender (training runs have no ``eval/*``)
+EVALUATION_RUNS = f"tags.{TAG_KIND} = 'evaluation'"
+
+
+def charts_url(server: str, experiment_id: str) -> str:
+    """The chart view of an experiment's evaluation runs: a bar chart per ``eval/*`` metric, ``eval/aps`` first,
+    a bar per contender, best first. The UI keeps its view in the page's query (``compareRunsMode``,
+    ``searchFilter``, ``orderByKey``, ``orderByAsc``)."""
+    query = urllib.parse.urlencode({"compareRunsMode": "CHART", "searchFilter": EVALUATION_RUNS,
+                                    "orderByKey": "metrics.`eval/aps`", "orderByAsc": "false"},
+                                   quote_via=urllib.parse.quote)
+    return f"{runs_url(server, experiment_id)}?{query}"
+
+
 def cmd_ui(args: argparse.Namespace) -> int:
     uri = resolve_uri(args.tracking_uri)
     if uri.startswith("http"):
@@ -102,7 +119,8 @@ def cmd_ui(args: argparse.Namespace) -> int:
     experiment = Tracker(uri).experiment_id  # made (and tagged for model training) when the store has none yet
     proc, server = start_server(uri, port=args.port)
     print(f"MLflow UI for {uri}: the runs of experiment '{EXPERIMENT}' at {runs_url(server, experiment)}  "
-          "(Ctrl-C stops it)", flush=True)
+          "(Ctrl-C stops it)")
+    print(f"eval/aps of every evaluated contender, side by side: {charts_url(server, experiment)}", flush=True)
     # the server has its own session: SIGTERM must stop it too, not leave it running without us
     with interrupt_on_sigterm():
         try:

@@ -1,4 +1,5 @@
-"""``aehrl evaluate`` and ``aehrl compare`` on bad input: exit 2, one line naming what is wrong.
+"""``aehrl evaluate`` and ``aehrl compare`` on bad input: exit 2, one line naming what is wrong; the pages
+``aehrl ui`` prints.
 
 One real subprocess per command (what a user runs); the other cases go through the same ``main()``
 in-process, which is what the subprocess runs, without paying torch's import each time.
@@ -7,6 +8,7 @@ in-process, which is what the subprocess runs, without paying torch's import eac
 from __future__ import annotations
 
 import json
+import urllib.parse
 
 import pytest
 
@@ -74,3 +76,41 @@ def test_compare_bad_arguments(tmp_path, monkeypatch, args, fragments):
     proc = run_cli("compare", *args)
     assert_one_line_error(proc, *fragments)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file", "report.json"]
+
+
+def test_ui_prints_the_chart_view_of_the_evaluation_runs_best_first(tmp_path, monkeypatch, mlflow_store):
+    """The second line is the chart view (``eval/aps`` a bar per contender): its query is the UI's own view state,
+    and its search and order are ones the store answers with the evaluation runs, the highest ``eval/aps`` first.
+    The server is stood in for here; tests/evaluate/test_mlflow_server.py starts a real one."""
+    from mlflow.tracking import MlflowClient
+
+    import aehrl_core.cli.experiment as experiment
+
+    class Answered:  # a server that answered, then stopped
+        def wait(self) -> int:
+            return 0
+
+    stopped = []
+    monkeypatch.setattr(experiment, "start_server", lambda uri, port: (Answered(), f"http://127.0.0.1:{port}"))
+    monkeypatch.setattr(experiment, "stop_server", stopped.append)
+    uri = mlflow_store()
+    proc = run_cli("ui", "--port", "5999", "--tracking-uri", uri, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert len(stopped) == 1
+    runs, charts = proc.stdout.splitlines()
+    client = MlflowClient(uri)
+    experiment_id = client.get_experiment_by_name("aehrl").experiment_id
+    assert runs.split(" at ")[1].split()[0] == f"http://127.0.0.1:5999/#/experiments/{experiment_id}/runs"
+    assert charts.startswith("eval/aps of every evaluated contender, side by side: ")
+    page, _, query = charts.split(": ", 1)[1].partition("?")
+    assert page == f"http://127.0.0.1:5999/#/experiments/{experiment_id}/runs"
+    view = {k: v for k, [v] in urllib.parse.parse_qs(query, strict_parsing=True).items()}
+    assert view == {"compareRunsMode": "CHART", "searchFilter": "tags.aehrl.kind = 'evaluation'",
+                    "orderByKey": "metrics.`eval/aps`", "orderByAsc": "false"}
+    for name, kind, aps in (("eval RA", "evaluation", 147.3), ("AeHRL4-setting_a-s0", "train", None),
+                            ("eval greedy", "evaluation", 730.9)):
+        run = client.create_run(experiment_id, run_name=name, tags={"aehrl.kind": kind})
+        if aps is not None:
+            client.log_metric(run.info.run_id, "eval/aps", aps)
+    shown = client.search_runs([experiment_id], view["searchFilter"], order_by=[f"{view['orderByKey']} DESC"])
+    assert [r.info.run_name for r in shown] == ["eval greedy", "eval RA"]

@@ -1,7 +1,7 @@
 """A real MLflow server: training and evaluation runs, their metrics and artifacts, read back over REST.
 
-Also ``aehrl ui --port P``: it prints the page of the experiment's runs, answers on that port and stops (server
-included) when its process group gets SIGTERM.
+Also ``aehrl ui --port P``: it prints the page of the experiment's runs and its chart view, answers on that
+port and stops (server included) when its process group gets SIGTERM.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import urllib.request
 import pytest
 
 import aehrl_core as ae
+from aehrl_core.cli.experiment import charts_url
 from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.tracking import free_port, start_server, stop_server
 from helpers import TINY
@@ -171,6 +172,8 @@ def test_aehrl_ui_serves_on_the_given_port_and_stops_with_its_process_group(tmp_
         page = line.split(" at ")[1].split()[0]
         experiment = get(url, "/api/2.0/mlflow/experiments/get-by-name", experiment_name="aehrl")["experiment"]
         assert page == f"{url}/#/experiments/{experiment['experiment_id']}/runs"
+        charts = ui.stdout.readline()  # and the chart view of the evaluation runs (tests/cli/test_experiment_cli.py)
+        assert charts.split(": ", 1)[1].strip() == charts_url(url, experiment["experiment_id"]), charts
         assert {t["key"]: t["value"] for t in experiment["tags"]}["mlflow.experimentKind"] == "custom_model_development"
         with urllib.request.urlopen(page.partition("#")[0], timeout=30) as reply:  # the UI's page itself
             assert reply.status == 200 and b"<html" in reply.read().lower()
