@@ -328,10 +328,10 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
     (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else ``sqlite:///mlflow.db``);
     weights load with ``weights_only=True``."""
     if str(path).startswith(("runs:/", "models:/")):
-        from aehrl_core.train import pyfunc  # mlflow: imported only for a model in MLflow
+        from aehrl_core.train.download import download  # defers mlflow: imported only for a model in MLflow
 
         with tempfile.TemporaryDirectory() as tmp:
-            loaded = load_policy(pyfunc.download(str(path), Path(tmp), tracking_uri), scenario=scenario)
+            loaded = load_policy(download(str(path), Path(tmp), tracking_uri), scenario=scenario)
         loaded.source = str(path)
         return loaded
     path = Path(path)

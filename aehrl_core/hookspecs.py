@@ -1,6 +1,6 @@
 """Hook specifications of aehrl: everything a plugin can add.
 
-Every hook is a *registry hook* (as in tox): it receives a :class:`~aehrl_core.plugins.Registry`
+Every hook is a *registry hook* (as in tox): it receives a :class:`~aehrl_core.registry.Registry`
 and fills it with ``registry.add(key, part)``. The key is the ``type:`` value users write in
 YAML. Hooks are called once per plugin manager, in registration order, the first time the
 facade needs that kind of part. All hooks are documented in ``docs/hooks.md``.
@@ -8,12 +8,9 @@ facade needs that kind of part. All hooks are documented in ``docs/hooks.md``.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import pluggy
 
-if TYPE_CHECKING:
-    from aehrl_core.plugins import Registry
+from aehrl_core.registry import Registry
 
 _hookspec = pluggy.HookspecMarker("aehrl")
 

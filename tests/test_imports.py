@@ -4,6 +4,9 @@
   mod`` counts as an edge to ``pkg.mod`` only; a package's implicit import of its parents does not count.
 - An import inside a function defers a heavy library (torch, mlflow, ray, matplotlib, pymunk, scipy) or
   says why on its line or the line above (``# defers torch: ...``).
+- Imports of the project's own modules below module level (in a function, or under ``if TYPE_CHECKING:``) are at
+  most :data:`DEFERRED_LIMIT`, each with its reason in a trailing comment; counting them too, no module imports
+  one that imports it back (they defer a heavy library, never dodge a cycle).
 """
 
 from __future__ import annotations
@@ -14,6 +17,8 @@ from pathlib import Path
 from helpers import ROOT
 
 HEAVY = ("torch", "mlflow", "ray", "matplotlib", "pymunk", "scipy")
+#: imports of the project's modules below module level (in a function, under ``if TYPE_CHECKING:``), at most
+DEFERRED_LIMIT = 25
 
 
 def _modules() -> dict[str, Path]:
@@ -110,3 +115,36 @@ def test_imports_inside_functions_defer_a_heavy_library_or_say_why():
             if not (target.split(".")[0] in HEAVY or "#" in lines[line - 1] or lines[line - 2].strip().startswith("#")):
                 unexplained.append(f"{path.relative_to(ROOT)}:{line} {target}")
     assert not unexplained, f"imports inside functions that neither defer a heavy library nor say why: {unexplained}"
+
+
+def _below_module_level(name: str, path: Path) -> list[tuple[ast.Import | ast.ImportFrom, list[str]]]:
+    """Every import statement of project modules that is not at module level, with its targets."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    top = {id(node) for node in tree.body}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in top:
+            targets = [t for t in _targets(node, name, path.name == "__init__.py") if t in MODULES]
+            if targets:
+                found.append((node, targets))
+    return found
+
+
+def test_imports_of_project_modules_below_module_level_are_few_and_each_says_why():
+    found, silent = [], []
+    for name, path in MODULES.items():
+        lines = path.read_text(encoding="utf-8").splitlines()
+        for node, targets in _below_module_level(name, path):
+            where = f"{path.relative_to(ROOT)}:{node.lineno} {', '.join(targets)}"
+            found.append(where)
+            if not any("#" in lines[n - 1] for n in (node.lineno, node.end_lineno)):
+                silent.append(where)
+    assert not silent, f"imports below module level without their reason in a trailing comment: {silent}"
+    assert len(found) <= DEFERRED_LIMIT, f"{len(found)} imports below module level (at most {DEFERRED_LIMIT}): {found}"
+
+
+def test_no_import_cycle_even_counting_the_deferred_imports():
+    graph = {name: {t for _, targets in _below_module_level(name, path) for t in targets if t != name}
+             | {t for t in _imports(name, path)[0] if t in MODULES and t != name}
+             for name, path in MODULES.items()}
+    assert _cycles(graph) == []

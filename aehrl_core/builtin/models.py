@@ -1,4 +1,8 @@
-"""Built-in encoders and intra-option policies (the AeHRL networks)."""
+"""Built-in encoders and intra-option policies (the AeHRL networks).
+
+Every plugin manager registers these hooks and most never build a network, so each hook imports its torch modules
+when it is called, not here.
+"""
 
 from __future__ import annotations
 
@@ -7,20 +11,16 @@ from aehrl_core.markers import hookimpl
 
 @hookimpl
 def aehrl_register_encoders(registry) -> None:
-    # defers torch: every plugin manager registers the built-ins, and most never build a network
-    from aehrl_core.models.encoders.cross_attention import CrossAttentionEncoder  # (defers torch)
-    from aehrl_core.models.encoders.hca import HCAEncoder  # (defers torch)
-    from aehrl_core.models.encoders.pooling import PoolingEncoder  # (defers torch)
+    from aehrl_core.models.encoders import cross_attention, hca, pooling  # defers torch: see the module
 
-    registry.add("hca", HCAEncoder)
-    registry.add("cross_attention", CrossAttentionEncoder)
-    registry.add("none", PoolingEncoder)
+    registry.add("hca", hca.HCAEncoder)
+    registry.add("cross_attention", cross_attention.CrossAttentionEncoder)
+    registry.add("none", pooling.PoolingEncoder)
 
 
 @hookimpl
 def aehrl_register_policies(registry) -> None:
-    from aehrl_core.models.policies.gru import GRUPolicy  # defers torch: see aehrl_register_encoders
-    from aehrl_core.models.policies.nar import NARPolicy  # (defers torch)
+    from aehrl_core.models.policies import gru, nar  # defers torch: see the module
 
-    registry.add("gru", GRUPolicy)
-    registry.add("nar", NARPolicy)
+    registry.add("gru", gru.GRUPolicy)
+    registry.add("nar", nar.NARPolicy)

@@ -8,20 +8,11 @@ from typing import Any
 
 from aehrl_core.config.bundled import known_names, search_folders
 from aehrl_core.config.loader import Document, read_document, validate
-from aehrl_core.domain.base import StrictModel
-from aehrl_core.domain.scenario import Scenario, ScenarioLike
+from aehrl_core.domain.scenario import Scenario, ScenarioConfig, ScenarioLike
 from aehrl_core.errors import ConfigError, RegistryError
 from aehrl_core.plugins import Plugins, default_plugins
 
 DEFAULT_SCENARIO_TYPE = "surveillance"
-
-
-class ScenarioConfig(StrictModel):
-    """Keys every scenario file has; a scenario plugin's ``Config`` subclasses this."""
-
-    type: str
-    name: str
-    description: str = ""
 
 
 def scenario_type_of(doc: Document, plugins: Plugins) -> Any:

@@ -27,6 +27,7 @@ from aehrl_core.config.scenario import load_scenario_config, scenario_path
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.errors import AehrlError, LocatedValueError
 from aehrl_core.plugins import default_plugins, nearest
+from aehrl_core.train.run_folder import META, WEIGHTS
 
 _SUFFIXES = (".yaml", ".yml", ".json")
 #: trainer settings a cell must keep: cells are Ray tasks of one CPU (no process pools inside a task)
@@ -156,8 +157,6 @@ def init_folder(template: str, model: str, seed: int) -> Path:
 
 def _check_init(config: SweepConfig, exists: bool) -> None:
     """``init``'s placeholders; with ``exists`` also that every cell's run is there (a sweep about to start)."""
-    from aehrl_core.train.checkpoint import META, WEIGHTS  # defers torch: validating a sweep file needs none
-
     try:
         names = {name for _, name, _, _ in string.Formatter().parse(config.init) if name is not None}
     except ValueError as exc:
@@ -255,8 +254,6 @@ class Cell:
 def _init(config: SweepConfig, model: str, seed: int, *, read: bool) -> dict[str, Any]:
     if config.init is None:
         return {}
-    from aehrl_core.train.checkpoint import META, WEIGHTS  # defers torch: see _check_init
-
     folder = init_folder(config.init, model, seed)
     files = {name: (folder / name).read_bytes() for name in (META, WEIGHTS)} if read else None
     return {"init": str(folder), "init_files": files}

@@ -19,19 +19,17 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol, Union, runtime_checkable
+from typing import Any, ClassVar, Protocol, Union, runtime_checkable
 
 import numpy as np
 
+from aehrl_core.config.loader import Document
+from aehrl_core.domain.base import StrictModel
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.domain.plan import IndexedPlan, Plan
 from aehrl_core.domain.result import SimulationResult
-
-if TYPE_CHECKING:
-    from aehrl_core.config.loader import Document
-    from aehrl_core.config.scenario import ScenarioConfig
-    from aehrl_core.plugins import Plugins
+from aehrl_core.plugins import Plugins
 
 #: index arrays of one plan: ``{field name: (j,) ints}`` (the IndexedPlan convention)
 Choice = Mapping[str, Sequence[int]]
@@ -39,6 +37,14 @@ Choice = Mapping[str, Sequence[int]]
 Routes = Sequence[Sequence[int] | None]
 #: what the API's ``scenario=`` arguments take: a scenario, its config, a file, a setting name, None (the default)
 ScenarioLike = Union["Scenario", "ScenarioConfig", str, Path, None]
+
+
+class ScenarioConfig(StrictModel):
+    """Keys every scenario file has; a scenario plugin's ``Config`` subclasses this."""
+
+    type: str
+    name: str
+    description: str = ""
 
 
 @runtime_checkable

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from aehrl_core.errors import AehrlError
+from aehrl_core.train.run_folder import load_history, load_meta
 
 
 def _pyplot():
@@ -488,14 +489,12 @@ def run_curves(directories: list[str | Path]) -> dict[str, list[dict[str, Any]]]
     name and the first folder of each (``AeHRL4 (run-a)``), so that only seeds of one configuration share
     a line.
     """
-    from aehrl_core.train import checkpoint as ck  # defers torch
-
     runs = []
     for directory in map(Path, directories):
-        meta = ck.load_meta(directory)
+        meta = load_meta(directory)
         trainer = {k: v for k, v in meta["trainer"].items() if k not in _NOT_CONFIG}
         trainer["imitation"] = {k: v for k, v in (trainer.get("imitation") or {}).items() if k != "cache"}
-        points = curve_points(meta, ck.load_history(directory))
+        points = curve_points(meta, load_history(directory))
         runs.append((meta, directory.name, repr(sorted(trainer.items())), points))
     first: dict[tuple[str, str], str] = {}  #: (model, configuration) -> the folder it first came in
     for meta, name, config, _ in runs:

@@ -18,6 +18,7 @@ from aehrl_core.evaluate.logging import log_evaluation
 from aehrl_core.evaluate.runner import FORMAT, evaluate
 from aehrl_core.plugins import Plugins, default_plugins
 from aehrl_core.tracking import TAG_CELL, TAG_SWEEP, Tracker
+from aehrl_core.train import run_folder as rf
 
 REPORT = "evaluation.json"
 TRAINED = "trained.json"  #: written in a cell's folder once its training run is finished and tagged
@@ -46,8 +47,7 @@ def run_cell(cell: Cell, tracking_uri: str, sweep_name: str) -> dict[str, Any]:
 
 def _train_cell(cell: Cell, scenario: Scenario, tracking_uri: str, tags: dict[str, str], plugins: Plugins
                 ) -> str | None:
-    from aehrl_core.train import checkpoint as ck  # defers torch: a baseline cell never loads it
-    from aehrl_core.train.run import train  # defers torch
+    from aehrl_core.train.run import train  # defers torch: a baseline cell never loads it
 
     out = Path(cell.out)
     model, trained = out / "model", out / TRAINED
@@ -55,7 +55,7 @@ def _train_cell(cell: Cell, scenario: Scenario, tracking_uri: str, tags: dict[st
         return json.loads(trained.read_text())["run_id"]
     common = {"iterations": cell.iterations, "tracking_uri": tracking_uri, "overrides": cell.trainer,
               "progress": False}
-    if (model / ck.STATE).is_file():
+    if (model / rf.STATE).is_file():
         result = train(resume=model, **common)
     else:
         if model.exists():  # stopped before its first checkpoint: start again, drop the run it had begun
@@ -82,10 +82,8 @@ def _init(cell: Cell, out: Path) -> Path | None:
 
 
 def _discard(model: Path, out: Path, tracking_uri: str) -> None:
-    from aehrl_core.train import checkpoint as ck  # defers torch: see _train_cell
-
     try:
-        run_id = (ck.load_meta(model).get("tracking") or {}).get("run_id")
+        run_id = (rf.load_meta(model).get("tracking") or {}).get("run_id")
     except Exception:  # noqa: BLE001 -- a half-written folder: nothing to drop
         run_id = None
     if run_id:

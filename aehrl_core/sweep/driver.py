@@ -38,6 +38,7 @@ from aehrl_core.signals import interrupt_on_sigterm
 from aehrl_core.sweep.cell import REPORT, run_cell
 from aehrl_core.tracking import (TAG_CELL, TAG_EPISODES, TAG_EVAL_SEED, TAG_KIND, TAG_SWEEP, Tracker, resolve_uri,
                                  start_server, stop_server)
+from aehrl_core.train.run_folder import HISTORY
 
 
 @dataclass
@@ -248,10 +249,8 @@ def _compare(outcomes: dict[str, CellOutcome], out: Path) -> dict[str, list[str]
 
 def _curves(cells: list[Cell], outcomes: dict[str, CellOutcome], out: Path) -> dict[str, str]:
     """Per setting, the finished training cells' learning curves (seeds as bands): ``compare/<setting>/curves.png``."""
-    from aehrl_core.train import checkpoint as ck  # defers torch
-
     models = [Path(c.out) / "model" for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"]
-    trained = [str(m) for m in models if (m / ck.HISTORY).is_file()]  # a folder deleted since: left out
+    trained = [str(m) for m in models if (m / HISTORY).is_file()]  # a folder deleted since: left out
     return {setting: str(plots.learning_curves(runs, out / "compare" / setting / "curves.png",
                                                title=f"{setting}: validation score over training").path)
             for setting, runs in plots.run_curves(trained).items()

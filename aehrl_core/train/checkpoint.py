@@ -11,7 +11,6 @@ honour the umask.
 
 from __future__ import annotations
 
-import json
 import pickle
 import platform
 import re
@@ -20,26 +19,16 @@ from typing import Any
 
 import numpy
 import torch
-import yaml
 
 from aehrl_core.errors import CheckpointError
 from aehrl_core.files import atomic_write
+from aehrl_core.train.run_folder import (  # noqa: F401 -- re-exported: a run folder's files, as ck.META etc.
+    FORMAT, HISTORY, META, STATE, WEIGHTS, load_history, load_meta, save_meta)
 from aehrl_core.version import __version__
-
-FORMAT = "aehrl-checkpoint/1"
-WEIGHTS, META, STATE = "model.pt", "model.yaml", "checkpoint.pt"
-HISTORY = "metrics.jsonl"  #: a row of metrics per iteration
 
 
 def save_tensors(obj: Any, path: Path) -> None:
     atomic_write(path, lambda tmp: torch.save(obj, tmp))
-
-
-def save_meta(meta: dict[str, Any], path: Path) -> None:
-    def write(tmp):
-        Path(tmp).write_text(yaml.safe_dump(meta, sort_keys=False), encoding="utf-8")
-
-    atomic_write(path, write)
 
 
 def load_tensors(path: Path, *, map_location: str | torch.device = "cpu") -> Any:
@@ -86,44 +75,6 @@ def load_weights(module: torch.nn.Module, directory: Path, model: str, *,
     weights = load_tensors(path, map_location=map_location)
     check_fits(weights, module.state_dict(), path, model)
     module.load_state_dict(weights)
-
-
-def load_meta(directory: Path) -> dict[str, Any]:
-    path = Path(directory) / META
-    if not path.is_file():
-        raise CheckpointError(f"{directory}: not a checkpoint directory (no {META})")
-    try:
-        meta = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise CheckpointError(f"{path}{where}: invalid YAML ({problem})") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CheckpointError(f"{path}: unreadable ({getattr(exc, 'strerror', None) or 'not UTF-8 text'})") from None
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-        raise CheckpointError(f"{path}: not an {FORMAT} file (its format: key is missing or different)")
-    missing = [key for key in ("model", "hierarchy", "scenario") if key not in meta]
-    if missing:
-        raise CheckpointError(f"{path}: incomplete, no {', '.join(missing)}")
-    return meta
-
-
-def load_history(directory: Path) -> list[dict[str, Any]]:
-    """A run's metrics, one row per iteration done (its ``metrics.jsonl``)."""
-    path = Path(directory) / HISTORY
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise CheckpointError(f"{directory}: no readable {HISTORY} "
-                              f"({getattr(exc, 'strerror', None) or 'not UTF-8 text'})") from None
-    rows = []
-    for number, line in enumerate(lines, 1):
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError as exc:
-            raise CheckpointError(f"{path}:{number}: not a JSON line ({exc.msg})") from None
-    return rows
 
 
 def versions() -> dict[str, str]:

@@ -3,13 +3,12 @@
 Logged from code (MLflow's "models from code"): this file is the model's code, copied beside
 ``artifacts/model.pt`` and ``artifacts/model.yaml``; nothing is pickled. ``predict`` takes one
 context (a dict or its JSON text) or a list of them and returns one plan dict per context, greedy.
-:func:`download` fetches a logged model back as a checkpoint folder for :func:`aehrl_core.load_policy`.
+:func:`aehrl_core.train.download.download` fetches a logged model back as a checkpoint folder.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import tempfile
 from pathlib import Path
 
@@ -17,13 +16,11 @@ import mlflow
 from mlflow.pyfunc import PythonModel
 
 from aehrl_core.assign import load_policy
-from aehrl_core.errors import ArgumentError
-from aehrl_core.tracking import Tracker, check_reachable, resolve_uri
+from aehrl_core.tracking import Tracker
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.version import __version__
 
 ARTIFACT_PATH = "model"  #: where the model sits among a training run's artifacts
-_BAR = "MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR"
 
 
 class PolicyModel(PythonModel):
@@ -53,33 +50,6 @@ def log_model(tracker: Tracker, checkpoint: Path) -> None:
                                  artifacts={name: str(checkpoint / name) for name in (ck.WEIGHTS, ck.META)},
                                  pip_requirements=[f"aehrl=={__version__}"])  # not inferred: that loads it twice
         tracker.log_artifacts(Path(tmp) / ARTIFACT_PATH, ARTIFACT_PATH)
-
-
-def download(uri: str, dst: Path, tracking_uri: str | None = None) -> Path:
-    """The checkpoint folder of a logged model (``runs:/<id>/model``, ``models:/...``), downloaded into ``dst``.
-
-    A run from before the pyfunc model holds ``model/model.pt`` and ``model/model.yaml`` directly: found too.
-    """
-    from mlflow.exceptions import MlflowException
-
-    tracking_uri = resolve_uri(tracking_uri)
-    check_reachable(tracking_uri)
-    bar = os.environ.get(_BAR)
-    os.environ[_BAR] = "false"  # stderr keeps to one line on an error; the bar is back after
-    try:
-        local = Path(mlflow.artifacts.download_artifacts(artifact_uri=uri, dst_path=str(dst),
-                                                         tracking_uri=tracking_uri))
-    except MlflowException as exc:
-        raise ArgumentError(f"{uri}: {str(exc).splitlines()[0]} (tracking URI {tracking_uri})") from None
-    finally:
-        if bar is None:
-            del os.environ[_BAR]
-        else:
-            os.environ[_BAR] = bar
-    folder = local / "artifacts" if (local / "artifacts" / ck.META).is_file() else local
-    if not (folder / ck.META).is_file():
-        raise ArgumentError(f"{uri}: not an aehrl model (no {ck.META} in it)")
-    return folder
 
 
 if __name__ != "aehrl_core.train.pyfunc":  # run by MLflow as the model's code, not imported

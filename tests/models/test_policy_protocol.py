@@ -20,9 +20,9 @@ def test_a_policy_that_declares_nothing_has_the_defaults():
 
 
 def test_the_built_in_policies_declare_what_they_do():
-    assert Capabilities.of(GRUPolicy) == Capabilities(mixed_greedy=True)
-    assert Capabilities.of(NARPolicy) == Capabilities(reads_reference=True, reads_plan=False, shares_repeats=True,
-                                                      mixed_greedy=True)
+    gru, nar = Capabilities.of(GRUPolicy), Capabilities.of(NARPolicy)
+    assert (gru.reads_reference, gru.reads_plan, gru.shares_repeats, gru.mixed_greedy) == (False, True, False, True)
+    assert (nar.reads_reference, nar.reads_plan, nar.shares_repeats, nar.mixed_greedy) == (True, False, True, True)
 
 
 def test_every_capability_is_documented_in_hooks_md():

@@ -28,7 +28,7 @@ import numpy as np
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
-from aehrl_surveillance.scenario import CAPTURE, DETECT, NAV
+from aehrl_surveillance.fields import CAPTURE, DETECT, NAV
 from aehrl_surveillance.simulator import CompiledContext, Outcome, expected_score
 
 FIELDS = ("robot", "nav", "capture", "detect")

@@ -28,7 +28,7 @@ from aehrl_core.domain.robots import QUALITIES, RobotType
 from aehrl_core.models.plan_state import PlanState, window_overlap
 from aehrl_surveillance.human import WINDOW_S
 from aehrl_surveillance.robots import CAPTURE_S, DIFFICULTY_INDEX, P_RC, T_BAR
-from aehrl_surveillance.scenario import FIELDS
+from aehrl_surveillance.fields import FIELDS
 
 OFFSET = {f.name: f.offset for f in FIELDS}  #: a field's index of human 0 (the token takes 0)
 

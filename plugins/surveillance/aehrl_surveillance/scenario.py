@@ -26,6 +26,7 @@ from aehrl_core.errors import LocatedValueError
 from aehrl_core.plugins import Plugins
 from aehrl_surveillance import features as ft
 from aehrl_surveillance.bound import upper_bound
+from aehrl_surveillance.fields import CAPTURE, DETECT, FIELDS, NAV
 from aehrl_surveillance.generator import generate_context
 from aehrl_surveillance.outcome import DIMS as OUTCOME_DIMS
 from aehrl_surveillance.outcome import outcome_rows
@@ -33,11 +34,6 @@ from aehrl_surveillance.physics import PhysicsConfig, physics_legs
 from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, compile_context,
                                           expected_score, kinematic_legs, run_events)
 
-ROBOT = DecisionField("robot", "robots")
-NAV = DecisionField("nav", "humans", "auto")
-CAPTURE = DecisionField("capture", "humans", "auto")
-DETECT = DecisionField("detect", "humans", "onboard")
-FIELDS = (ROBOT, NAV, CAPTURE, DETECT)
 Fidelity = Literal["kinematic", "physics"]
 
 
@@ -134,21 +130,14 @@ class SurveillanceScenario:
     # -- plan-state (docs/model.md §6.6) -------------------------------------------------------
     def plan_inputs(self, contexts: Sequence[Context]) -> dict[str, np.ndarray]:
         """What :meth:`plan_state` reads, stacked over contexts of one team size."""
-        # defers torch (plan_state.py): the simulator workers and the search baselines never build a network
-        from aehrl_surveillance.plan_state import plan_inputs
-
-        return plan_inputs(contexts, self.robot_types)
+        return _plan_state().plan_inputs(contexts, self.robot_types)
 
     def plan_state_dims(self) -> dict[str, int]:
-        from aehrl_surveillance.plan_state import DIMS  # defers torch: see plan_inputs
-
-        return dict(DIMS)
+        return dict(_plan_state().DIMS)
 
     def plan_state(self, inputs, decisions, previous=None):
         """Routes, times, image quality and human load that ``decisions`` (index tensors) imply."""
-        from aehrl_surveillance.plan_state import plan_state  # defers torch: see plan_inputs
-
-        return plan_state(inputs, decisions, self.config.deadline_s, previous)
+        return _plan_state().plan_state(inputs, decisions, self.config.deadline_s, previous)
 
     # -- outcome (docs/model.md §6.7) ----------------------------------------------------------
     def outcome_dims(self) -> dict[str, int]:
@@ -254,3 +243,10 @@ class SurveillanceScenario:
         slack = self.config.physics.arrive_tolerance if self.config.fidelity == "physics" else 0.0
         return upper_bound(compiled or self.compile(context), ceiling(context.humans), self.config.deadline_s,
                            slack_m=slack)
+
+
+def _plan_state():
+    """The plan-state module (:mod:`aehrl_surveillance.plan_state`), imported on first use."""
+    from aehrl_surveillance import plan_state  # defers torch: the simulator workers and the baselines never need it
+
+    return plan_state
