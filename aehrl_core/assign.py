@@ -32,6 +32,7 @@ from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.models.reference import Choice, describe, reference_for
 from aehrl_core.plugins import default_plugins
+from aehrl_core.search import guided
 from aehrl_core.train import checkpoint as ck
 
 #: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
@@ -247,8 +248,10 @@ class TrainedPolicy:
         scores = [-math.inf] * len(contexts)
         trace = [[r.score] for r in refs]
         gen = torch.Generator().manual_seed(seed)
-        for _ in range(passes):
-            references = [describe(self.scenario, copy, map_forward(self.scenario, kept[n // augment], t), k)
+        for step in range(passes):
+            # the first pass reads the reference as reference_for described it: one simulation less a context
+            references = [refs[n // augment] if step == 0 and t == (0, None) else
+                          describe(self.scenario, copy, map_forward(self.scenario, kept[n // augment], t), k)
                           for n, (copy, t, k) in enumerate(zip(copies, flat, copied))]
             rows = self._candidates(self.policy.batch(copies, references), samples, gen)
             for n, ts in enumerate(plans):
@@ -268,16 +271,31 @@ class TrainedPolicy:
                 from None
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
+    def _search(self, contexts: Sequence[Context], calls: int, seed: int) -> Decoded:
+        """Per context the search this policy guides (aehrl_core/search.py), ``calls`` simulations; its trace is the
+        start's score then the best after each proposal."""
+        if not self.policy.proposes:
+            raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
+                                "model whose policy declares `proposes` (docs/hooks.md)")
+        out = [guided(self.policy, self.scenario, c, calls, seed=seed) for c in contexts]
+        return Decoded([choice for choice, _ in out], [[t.start, *t.after_proposal] for _, t in out])
+
     def assign_with_trace(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
                           polish: int = 0, symmetries: bool = True, passes: int | None = None,
-                          best: bool = False) -> Assignment:
-        """:meth:`assign_many`'s plans, and for a reference model how its passes reached them."""
+                          best: bool = False, search: int = 0) -> Assignment:
+        """:meth:`assign_many`'s plans, and for a reference model how its passes (or its search) reached them."""
         samples = _count("samples", samples, 1)
         augment = _count("augment", augment, 1)
         polish = _count("polish", polish, 0)
         seed = _count("seed", seed, 0)
+        search = _count("search", search, 0)
         contexts = list(contexts)
-        if self.policy.has_reference:
+        if search:
+            if (samples, augment, polish, passes, best) != (1, 1, 0, None, False):
+                raise ArgumentError("search@CALLS plans on its own: no samples, augment, polish, passes or +best "
+                                    "beside it")
+            choices, trace = self._search(contexts, search, seed)
+        elif self.policy.has_reference:
             passes = _count("passes", self.policy.config.passes if passes is None else passes, 1)
             choices, trace = self._passes(contexts, samples=samples, seed=seed, augment=augment,
                                           symmetries=symmetries, passes=passes, best=best)
@@ -292,7 +310,7 @@ class TrainedPolicy:
 
     def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
                     polish: int = 0, symmetries: bool = True, passes: int | None = None,
-                    best: bool = False) -> list[Plan]:
+                    best: bool = False, search: int = 0) -> list[Plan]:
         """Plans for several contexts of one team size, decoded as one batch (see :meth:`assign`).
 
         Raises :class:`ArgumentError` (a ``ValueError``) for ``samples``, ``augment`` or ``passes`` below 1, a
@@ -300,20 +318,22 @@ class TrainedPolicy:
         without a reference.
         """
         return self.assign_with_trace(contexts, samples=samples, seed=seed, augment=augment, polish=polish,
-                                      symmetries=symmetries, passes=passes, best=best).plans
+                                      symmetries=symmetries, passes=passes, best=best, search=search).plans
 
     def assign(self, context: Any, *, samples: int = 1, seed: int = 0, augment: int = 1, polish: int = 0,
-               symmetries: bool = True, passes: int | None = None, best: bool = False) -> Plan:
+               symmetries: bool = True, passes: int | None = None, best: bool = False, search: int = 0) -> Plan:
         """The plan for one context (path, dict or model); greedy decoding unless asked for more.
 
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
         A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each pass
-        against the best plan so far; ``best`` also keeps the reference where it scores more.
+        against the best plan so far; ``best`` also keeps the reference where it scores more. ``search``: instead,
+        that many simulations of the search the policy guides (aehrl_core/search.py), never worse than the reference.
         """
         return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
-                                augment=augment, polish=polish, symmetries=symmetries, passes=passes, best=best)[0]
+                                augment=augment, polish=polish, symmetries=symmetries, passes=passes, best=best,
+                                search=search)[0]
 
     def attention(self, context: Context) -> dict[str, dict[str, torch.Tensor]]:
         """Greedy decoding's attention weights: ``{option: {attribute: (H, n_a, F)}}``."""
@@ -349,7 +369,8 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
 
 
 class ContenderName(NamedTuple):
-    """A learned contender's settings, parsed from ``RUN[+augK][+samplesN][+polishCALLS][+passesK][+best]``."""
+    """A learned contender's settings, parsed from
+    ``RUN[+augK][+samplesN][+polishCALLS][+passesK][+best]`` or ``RUN+search@CALLS``."""
 
     run: str
     augment: int = 1
@@ -357,9 +378,10 @@ class ContenderName(NamedTuple):
     polish: int = 0
     passes: int | None = None  #: None: the hierarchy's own
     best: bool = False
+    search: int = 0  #: simulations of the search the policy guides (0: none)
 
 
-_SUFFIX = re.compile(r"(aug|samples|polish|passes)(\d+)|(best)")
+_SUFFIX = re.compile(r"(aug|samples|polish|passes|search@)(\d+)|(best)")
 
 
 def parse_contender(name: str) -> ContenderName:
@@ -368,7 +390,8 @@ def parse_contender(name: str) -> ContenderName:
     Suffixes follow the run path's last component, each at most once, in any order: ``augK``
     (copies, K >= 1), ``samplesN`` (plans per copy, N >= 1), ``polishCALLS`` (local-search
     simulations, >= 0), ``passesK`` (a reference model's decodings, K >= 1) and ``best`` (a reference model
-    keeps its reference where that scores more). Raises :class:`ArgumentError` with one line for anything else.
+    keeps its reference where that scores more); or ``search@CALLS`` alone (the search the policy guides, CALLS >= 1
+    simulations). Raises :class:`ArgumentError` with one line for anything else.
     """
     head, sep, last = str(name).rpartition("/")
     run, *suffixes = last.split("+")
@@ -379,12 +402,15 @@ def parse_contender(name: str) -> ContenderName:
         match = _SUFFIX.fullmatch(suffix)
         if match is None:
             raise ArgumentError(f"contender {name!r}: unknown setting '+{suffix}' "
-                                "(known: +augK, +samplesN, +polishCALLS, +passesK with whole numbers, and +best)")
-        key, value = (match.group(1), int(match.group(2))) if match.group(3) is None else ("best", 1)
+                                "(known: +augK, +samplesN, +polishCALLS, +passesK with whole numbers, +best, "
+                                "and +search@CALLS on its own)")
+        key, value = (match.group(1).rstrip("@"), int(match.group(2))) if match.group(3) is None else ("best", 1)
         if key in seen:
             raise ArgumentError(f"contender {name!r}: '+{key}' given twice")
         if value < (0 if key == "polish" else 1):
             raise ArgumentError(f"contender {name!r}: '+{suffix}' must be at least 1")
         seen[key] = value
+    if "search" in seen and len(seen) > 1:
+        raise ArgumentError(f"contender {name!r}: '+search@CALLS' plans on its own, without other settings")
     return ContenderName(head + sep + run, seen.get("aug", 1), seen.get("samples", 1), seen.get("polish", 0),
-                         seen.get("passes"), "best" in seen)
+                         seen.get("passes"), "best" in seen, seen.get("search", 0))

@@ -32,6 +32,8 @@ CASES = {
                   "setting k/i/j"),
     "attention.py": (["{run}", "--episodes", "2", "--uniform"], "greedy plans, every option uniform"),
     "baselines.py": (["--setting", "a", "--contexts", "2", "--budgets", "20", "--runs", "{run}"], "local_search@20"),
+    "front.py": (["{run}", "--contexts", "2", "--budgets", "10", "--contenders", "", "+search@10", "--controls", "10"],
+                 "| local_search@10 |"),
     "policy.py": (["--batch", "2", "--repeats", "1", "--budget", "1", "--threads", "1", "--settings", "a"],
                   "score+bwd"),
     "simulator.py": (["--contexts", "1", "--plans", "2"], "(b) physics fidelity"),

@@ -58,6 +58,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                         "so far (default: its hierarchy's passes)")
     p.add_argument("--best", action="store_true",
                    help="a model with a reference plan: keep the reference where it scores more than every pass")
+    p.add_argument("--search", type=int, default=0, metavar="CALLS",
+                   help="a whole-plan model: instead of decoding, CALLS simulations of the search its policy guides "
+                        "(docs/training.md, \"Search that the policy guides\"); 0 = none")
     p.add_argument("--seed", type=int, default=0, help="seed of sampling, permutations and polish")
     p.add_argument("--scenario", help="scenario to score samples with (default: the checkpoint's)")
     p.add_argument("--tracking-uri", help="MLflow store of a runs:/ or models:/ CHECKPOINT "
@@ -94,7 +97,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def cmd_assign(args: argparse.Namespace) -> int:
     for flag, value, least in (("--augment", args.augment, 1), ("--samples", args.samples, 1),
-                               ("--polish", args.polish, 0), ("--seed", args.seed, 0), ("--passes", args.passes, 1)):
+                               ("--polish", args.polish, 0), ("--seed", args.seed, 0), ("--passes", args.passes, 1),
+                               ("--search", args.search, 0)):
         if value is not None and value < least:
             raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
     if args.out:
@@ -103,8 +107,12 @@ def cmd_assign(args: argparse.Namespace) -> int:
     (plan,), trace = policy.assign_with_trace(
         [ae.load_context(args.context, scenario=policy.scenario)], samples=args.samples, seed=args.seed,
         augment=args.augment, polish=args.polish, symmetries=not args.no_symmetries, passes=args.passes,
-        best=args.best)
-    if trace is not None:  # each pass's score, on stderr: stdout may be the plan
+        best=args.best, search=args.search)
+    if trace is not None and args.search:  # the search's progress, on stderr: stdout may be the plan
+        start, *steps = trace[0]
+        print(f"search@{args.search}: start {start:.1f}; after each proposal "
+              + ", ".join(f"{s:.1f}" for s in steps), file=sys.stderr)
+    elif trace is not None:  # each pass's score, on stderr: stdout may be the plan
         reference, *passes = trace[0]
         print(f"{policy.policy.config.reference} (reference): {reference:.1f}; "
               + "; ".join(f"pass {n}: {s:.1f}" for n, s in enumerate(passes, 1))

@@ -60,11 +60,14 @@ class Contender:
     polish: int = 0  #: local-search simulations from the best learned plan (``+polishCALLS``)
     passes: int | None = None  #: a reference model's decodings (``+passesK``; None: its hierarchy's)
     best: bool = False  #: a reference model keeps its reference where that scores more (``+best``)
+    search: int = 0  #: simulations of the search the policy guides (``+search@CALLS``; 0: none)
 
     def key(self, scenario_name: str, seed: int) -> str:
         extra = [self.augment, self.polish] if (self.augment, self.polish) != (1, 0) else []
         if (self.passes, self.best) != (None, False):  # (earlier contenders keep their keys)
             extra = [self.augment, self.polish, self.passes, self.best]
+        if self.search:
+            extra = [self.augment, self.polish, self.passes, self.best, self.search]
         text = json.dumps([self.label, self.kind, str(Path(self.source).resolve()) if self.kind == "learned"
                            else self.source, self.budget, self.samples, scenario_name, seed, *extra])
         return hashlib.sha1(text.encode()).hexdigest()[:16]
@@ -101,7 +104,8 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
                 suffix = spec[len(named.run):]
                 out.append(Contender(meta["model"] + suffix, "learned", str(path), samples=named.samples,
                                      train_run_id=run_id, setting=meta.get("setting"), augment=named.augment,
-                                     polish=named.polish, passes=named.passes, best=named.best))
+                                     polish=named.polish, passes=named.passes, best=named.best,
+                                     search=named.search))
                 continue
             base = Contender(meta["model"], "learned", str(path), train_run_id=run_id, setting=meta.get("setting"))
             out.append(base)
@@ -157,7 +161,7 @@ def _learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: lis
 
     policy = load_policy(contender.source, scenario=scenario)
     settings = {"samples": contender.samples, "seed": seed, "augment": contender.augment, "polish": contender.polish,
-                "passes": contender.passes, "best": contender.best}
+                "passes": contender.passes, "best": contender.best, "search": contender.search}
     if todo:  # torch's first calls allocate and pick kernels: time plans after that warm-up
         policy.assign_many([scenario.context("evaluation", seed, todo[0])], **settings)
     for start in range(0, len(todo), chunk):

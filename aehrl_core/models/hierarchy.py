@@ -172,6 +172,27 @@ class HierarchicalPolicy(nn.Module):
         return PolicyOut(decisions, logps, ents, torch.stack(values, dim=1), attention if return_attention else None,
                          seen)
 
+    @property
+    def proposes(self) -> bool:
+        """Whether :meth:`proposals` can read a plan: a whole-plan model whose every option proposes and sees no
+        earlier option's decisions (its proposal then depends on the context and the reference alone)."""
+        return self.has_reference and all(o.capabilities.proposes and o.action is None for o in self.options)
+
+    def proposals(self, batch: ContextBatch) -> dict[str, torch.Tensor]:
+        """Shapes: -> {field: (B, j, n)}: per POI, how much the policy prefers each candidate over the batch's
+        reference plan's choice there (0 on that choice), every field of every option, for a search that the
+        policy guides (aehrl_core/search.py)."""
+        if not self.proposes:
+            raise ValueError(f"{self.config.name} does not propose changes to a plan: it needs a reference and a "
+                             "policy that declares `proposes` in every option, none of them reading another's decisions")
+        out: dict[str, torch.Tensor] = {}
+        for option in self.options:
+            x = option.embedding(batch)
+            ref = option.reference(x, batch.reference, OutcomeRows(**batch.outcome) if batch.outcome else None)
+            enc = option.encoder(x, ref)
+            out.update(option.policy.proposal(enc.c, enc.c_w, batch.reference))
+        return out
+
     def batch(self, contexts: Sequence[Context], references: Sequence[Reference] | None = None) -> ContextBatch:
         """The batch this policy decodes ``contexts`` from: with a reference, each context's ``references``
         entry (computed here from the hierarchy's baseline where not given)."""

@@ -39,6 +39,7 @@ class NARPolicy(nn.Module):
     reads_plan: ClassVar[bool] = False  #: no plan-state estimates: the reference's exact outcome replaces them
     shares_repeats: ClassVar[bool] = True  #: several plans of one context share one distribution
     mixed_greedy: ClassVar[bool] = True  #: ``greedy`` may be a row mask: greedy and sampled plans in one pass
+    proposes: ClassVar[bool] = True  #: :meth:`proposal`: each candidate's logit margin over the reference's choice
 
     def __init__(self, d: int, fields: list[DecisionField], config: NARPolicyConfig | None = None) -> None:
         super().__init__()
@@ -64,6 +65,16 @@ class NARPolicy(nn.Module):
             chosen = check(reference[field.name], b, j, name=f"reference[{field.name}]")
             score = score + self.bias[field.name] * nn.functional.one_hot(chosen, keys.shape[1]).to(score.dtype)
         return score
+
+    def proposal(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, reference: dict[str, torch.Tensor]
+                 ) -> dict[str, torch.Tensor]:
+        """Shapes: -> {field: (B, j, n)}: per POI, each candidate's logit over the reference's choice there (the
+        reference bias included, so a candidate must beat the reference's own preference to rank above 0)."""
+        out = {}
+        for f in self.fields:
+            score = self.logits(f, c, c_w, reference)
+            out[f.name] = score - score.gather(-1, reference[f.name].unsqueeze(-1))
+        return out
 
     def forward(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, task_xy: torch.Tensor,
                 actions: dict[str, torch.Tensor] | None = None, *, plan=None, greedy: bool | torch.Tensor = False,

@@ -8,9 +8,9 @@ policy written before a capability existed goes on working. The engine reads the
 :meth:`Capabilities.of`; docs/hooks.md ("Intra-option policies") lists them.
 
 A new capability is one more field of :class:`Capabilities`, off by default, whose comment says what a policy that
-declares it promises: a keyword argument of ``forward``, or a method of its own. A proposal for a search that the
-policy guides, for example, would be ``proposes: bool = False`` with a method that scores, per POI and field, each
-candidate relative to the current plan's choice (``(B, j, n)`` per field).
+declares it promises: a keyword argument of ``forward``, or a method of its own. ``proposes``, for example, promises
+a method that scores, per POI and field, each candidate relative to the reference's choice (``(B, j, n)`` per field),
+for a search that the policy guides.
 """
 
 from __future__ import annotations
@@ -55,6 +55,10 @@ class Capabilities:
     #: ``greedy`` may be a (B,) bool tensor: those rows decode greedily, the others sample what a batch of them
     #: alone would draw (``assign`` decodes its greedy and sampled plans in one pass)
     mixed_greedy: bool = False
+    #: the policy has ``proposal(c, c_w, reference) -> {field: (B, j, n)}``: per POI, how much it prefers each
+    #: candidate over the reference's choice there (its logit margins; the reference's own choice 0), what a
+    #: search that the policy guides walks (aehrl_core/search.py). Needs ``reads_reference``
+    proposes: bool = False
 
     @classmethod
     def of(cls, policy: object) -> Capabilities:

@@ -1,0 +1,128 @@
+"""The quality/time front: learned contenders beside greedy and local search, one context a call, in one process.
+
+    python benchmarks/front.py RUN --setting setting_a --contexts 100 --budgets 50 200 1000 \\
+        --contenders "" +samples16 +search@50 +search@200 +search@1000 --controls 200
+
+Contexts are the first N of the evaluation stream (seed 0), the ones ``aehrl evaluate`` uses, none of them seen
+in training. On each context in turn every contender plans it once, as a user plans one team: greedy, local
+search at each ``--budgets`` (simulator calls; seed = the context's index), and each learned contender (``RUN``
+plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass, raw) through ``load_policy(RUN).assign``;
+taking turns context by context, a slow minute slows every contender alike. ``--controls B`` adds, at budget B,
+the search's controls (aehrl_core/search.py): its walk in a random order from the same start, and in a random
+order from the reference's plan.
+
+Printed per contender: median milliseconds per plan, mean expected score, its ratio to greedy's on the same
+contexts, mean makespan; then at each local search budget's median time, the best learned contender that takes
+no longer, and its score over that local search's. The load average before and after says what else ran; nothing
+here asserts on time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+import aehrl_core as ae
+from aehrl_core.assign import parse_contender
+from aehrl_core.search import guided
+
+
+def contenders(run: str | None, scenario, specs: list[str], budgets: list[int], controls: list[int]
+               ) -> dict[str, Callable]:
+    """``label -> plan(context, index)`` (a plan in the scenario's index arrays or a Plan), in the table's order."""
+    baselines = scenario.plugins.baselines
+    out: dict[str, Callable] = {"greedy": lambda c, n: baselines.get("greedy")(scenario, c, seed=n)}
+    for budget in budgets:
+        out[f"local_search@{budget}"] = lambda c, n, b=budget: baselines.get("local_search")(scenario, c, seed=n,
+                                                                                             budget=b)
+    if run is None:
+        return out
+    policy = ae.load_policy(run, scenario=scenario)
+    for spec in specs:
+        named = parse_contender(run + spec)
+        settings = {k: v for k, v in named._asdict().items() if k != "run"}
+        out[f"{policy.name}{spec}" if spec else f"{policy.name}, one pass"] = \
+            lambda c, n, s=settings: policy.assign(c, seed=n, **s)
+    for budget in controls:
+        for label, kwargs in (("random order", {"order": "random"}),
+                              ("random order from the reference", {"order": "random", "start": "reference"})):
+            out[f"{policy.name}+search@{budget}, {label}"] = \
+                lambda c, n, b=budget, k=kwargs: guided(policy.policy, scenario, c, b, seed=n, **k)[0]
+    return out
+
+
+def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, dict[str, list[float]]]:
+    """Per contender its seconds, expected scores and makespans on the first ``count`` evaluation contexts."""
+    rows = {label: {"seconds": [], "expected": [], "makespan": []} for label in planners}
+    contexts = list(scenario.contexts("evaluation", 0, count))
+    for plan in planners.values():  # warm-up: torch's first calls pick their kernels
+        plan(contexts[0], 0)
+    for n, context in enumerate(contexts):
+        for label, plan in planners.items():
+            t0 = time.perf_counter()
+            made = plan(context, n)
+            rows[label]["seconds"].append(time.perf_counter() - t0)
+            if isinstance(made, dict):
+                made = scenario.plan_from_indices(context, made)
+            result = scenario.simulate(context, made)
+            rows[label]["expected"].append(result.expected)
+            rows[label]["makespan"].append(result.makespan)
+    return rows
+
+
+def table(rows: dict[str, dict[str, list[float]]], budgets: list[int]) -> str:
+    greedy = float(np.mean(rows["greedy"]["expected"]))
+    summary = {label: (1e3 * statistics.median(r["seconds"]), float(np.mean(r["expected"])),
+                       float(np.mean(r["makespan"]))) for label, r in rows.items()}
+    lines = ["| ms / plan | score | x greedy | makespan (s) | contender |", "|---|---|---|---|---|"]
+    for label, (ms, score, makespan) in sorted(summary.items(), key=lambda item: item[1][0]):
+        lines.append(f"| {ms:.1f} | {score:.1f} | {score / greedy:.3f} | {makespan:.0f} | {label} |")
+    learned = {k: v for k, v in summary.items() if k != "greedy" and not k.startswith("local_search")}
+    lines += ["", "| at the time of | its ms | its score | best learned that takes no longer | ms | score | ÷ it |",
+              "|---|---|---|---|---|---|---|"]
+    for budget in budgets:
+        ms, score, _ = summary[f"local_search@{budget}"]
+        within = {k: v for k, v in learned.items() if v[0] <= ms}
+        if within:
+            label, (its_ms, its_score, _) = max(within.items(), key=lambda item: item[1][1])
+            lines.append(f"| local_search@{budget} | {ms:.1f} | {score:.1f} | {label} | {its_ms:.1f} | {its_score:.1f} "
+                         f"| {its_score / score:.3f} |")
+        else:
+            lines.append(f"| local_search@{budget} | {ms:.1f} | {score:.1f} | none that fast | | | |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", nargs="?", help="a trained run's folder (none: greedy and local search alone)")
+    parser.add_argument("--setting", default="setting_a")
+    parser.add_argument("--contexts", type=int, default=100)
+    parser.add_argument("--budgets", nargs="+", type=int, default=[50, 200, 1000],
+                        help="local search's simulator calls (default: 50 200 1000)")
+    parser.add_argument("--contenders", nargs="*", default=["", "+samples16", "+search@50", "+search@200",
+                                                            "+search@1000"],
+                        help="suffixes of RUN, as aehrl evaluate names them ('' is one pass)")
+    parser.add_argument("--controls", nargs="*", type=int, default=[], metavar="CALLS",
+                        help="budgets at which to add the search's random-order controls")
+    parser.add_argument("--threads", type=int, default=1, help="torch's intra-op threads (default 1)")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    scenario = ae.load_scenario(args.setting)
+    load = os.getloadavg()[0]
+    planners = contenders(args.run, scenario, args.contenders, args.budgets, args.controls)
+    t0 = time.perf_counter()
+    rows = measure(scenario, planners, args.contexts)
+    print(f"{args.setting}: {args.contexts} evaluation contexts, one context a call, {args.threads} torch thread(s); "
+          f"load average {load:.2f} before, {os.getloadavg()[0]:.2f} after; {time.perf_counter() - t0:.0f} s")
+    print(table(rows, args.budgets))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
