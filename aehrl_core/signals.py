@@ -1,5 +1,7 @@
 """Ctrl-C and SIGTERM, the same way everywhere.
 
+- :func:`keyboard_interrupts`: Ctrl-C raises :class:`KeyboardInterrupt` within the block, however the process
+  was started (one started with SIGINT ignored would otherwise never see it).
 - :func:`interrupt_on_sigterm`: a process told to stop by ``kill`` (or a cluster's scheduler) cleans up as
   on Ctrl-C: SIGTERM raises :class:`KeyboardInterrupt` within the block.
 - :func:`stop_requests`: a loop that waits on other processes records Ctrl-C and SIGTERM in an event and
@@ -45,6 +47,21 @@ def _interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signatu
 
 def _can_handle() -> bool:
     return os.name == "posix" and threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def keyboard_interrupts() -> Iterator[None]:
+    """Within the block SIGINT raises :class:`KeyboardInterrupt`, even in a process that was started with SIGINT
+    ignored (a shell's background job, some CI runners: Python then never installs its own handler, and a
+    ``kill -INT`` would be lost); the previous handler is back after it."""
+    if not _can_handle():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 @contextmanager

@@ -28,6 +28,15 @@ pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGINT to oneself is
 ITERATIONS = 2
 
 
+@pytest.fixture(autouse=True)
+def _ctrl_c_raises():
+    """Ctrl-C raises KeyboardInterrupt here as in a terminal's foreground process, even where the test runner
+    was started with SIGINT ignored (a background job)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def ctrl_c_at(monkeypatch, owner, name: str, call: int = 1) -> list[int]:
     """Patch ``owner.name`` so that its ``call``-th call gets Ctrl-C as it begins; returns the calls seen."""
     original = getattr(owner, name)

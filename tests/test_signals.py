@@ -22,3 +22,36 @@ def test_sigterm_raises_keyboard_interrupt_inside_and_the_old_handler_is_back_af
         assert seen == [signal.SIGTERM]
     finally:
         signal.signal(signal.SIGTERM, previous)
+
+
+def test_ctrl_c_raises_inside_keyboard_interrupts_even_where_the_process_began_with_it_ignored():
+    from aehrl_core.signals import keyboard_interrupts
+
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)  # as a shell's background job starts
+    try:
+        with pytest.raises(KeyboardInterrupt), keyboard_interrupts():
+            os.kill(os.getpid(), signal.SIGINT)
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        os.kill(os.getpid(), signal.SIGINT)  # ignored again after the block
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def test_a_deferred_block_runs_to_its_end_then_raises_and_stop_requests_only_record():
+    from aehrl_core.signals import deferred_interrupts, stop_requests
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    done = []
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with deferred_interrupts():
+                os.kill(os.getpid(), signal.SIGINT)
+                os.kill(os.getpid(), signal.SIGTERM)
+                done.append("the rest of the block")
+        assert done == ["the rest of the block"]
+        with stop_requests() as stop:
+            os.kill(os.getpid(), signal.SIGINT)
+            assert stop.is_set()
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from aehrl_core.errors import AehrlError
-from aehrl_core.signals import interrupted_message
+from aehrl_core.signals import interrupted_message, keyboard_interrupts
 from aehrl_core.version import __version__
 
 #: command modules, in the order ``aehrl --help`` lists them
@@ -92,7 +92,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if extra:
         _unrecognized(parser, args, extra)
     try:
-        return int(args.handler(args) or 0)
+        with keyboard_interrupts():  # Ctrl-C (or kill -INT) stops every command, however it was started
+            return int(args.handler(args) or 0)
     except AehrlError as exc:
         print(f"aehrl {args.command}: {exc}", file=sys.stderr)
         return 2
