@@ -31,6 +31,7 @@ from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.models.reference import Choice, describe, reference_for
+from aehrl_core.planners import planner_folder
 from aehrl_core.plugins import default_plugins
 from aehrl_core.search import guided
 from aehrl_core.train import checkpoint as ck
@@ -344,9 +345,10 @@ class TrainedPolicy:
 
 
 def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri: str | None = None) -> TrainedPolicy:
-    """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``, or its MLflow model ``runs:/<id>/model``
-    (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else ``sqlite:///mlflow.db``);
-    weights load with ``weights_only=True``."""
+    """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``, a planner a plugin ships (``"wp1"``; a
+    checkpoint on disk of that name wins, :func:`aehrl_core.planners.planner_folder`), or an MLflow model
+    ``runs:/<id>/model`` (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else
+    ``sqlite:///mlflow.db``); weights load with ``weights_only=True``."""
     if str(path).startswith(("runs:/", "models:/")):
         from aehrl_core.train.download import download  # defers mlflow: imported only for a model in MLflow
 
@@ -354,10 +356,10 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
             loaded = load_policy(download(str(path), Path(tmp), tracking_uri), scenario=scenario)
         loaded.source = str(path)
         return loaded
-    path = Path(path)
+    plugins = default_plugins()
+    path = planner_folder(path, plugins.planners) or Path(path)
     directory = path.parent if path.suffix == ".pt" else path
     meta = ck.load_meta(directory)
-    plugins = default_plugins()
     hierarchy = load_hierarchy(meta["hierarchy"], plugins=plugins)
     if scenario is None:
         scenario = rebuild_scenario(meta["scenario"], plugins)

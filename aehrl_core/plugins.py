@@ -43,6 +43,7 @@ KINDS = {
     "trainers": "aehrl_register_trainers",
     "baselines": "aehrl_register_baselines",
     "envs": "aehrl_register_envs",
+    "planners": "aehrl_register_planners",
 }
 
 
@@ -116,6 +117,7 @@ class Plugins:
     trainers = property(lambda self: self.registry("trainers"))
     baselines = property(lambda self: self.registry("baselines"))
     envs = property(lambda self: self.registry("envs"))
+    planners = property(lambda self: self.registry("planners"))
 
     def register_envs(self) -> list[str]:
         """Register every plugin's gymnasium environments; returns their ids."""

@@ -37,12 +37,15 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(handler=cmd_train)
 
-    p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint",
-                       epilog="examples:\n  aehrl assign runs/aehrl4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
+    p = sub.add_parser("assign", help="a plan for a context from a trained checkpoint or a shipped planner",
+                       epilog="examples:\n  aehrl assign wp1 contexts/000.context.json   # the planner the scenario "
+                              "plugin ships (aehrl plugins)\n"
+                              "  aehrl assign runs/aehrl4-setting_a-s0 contexts/000.context.json --out plan.yaml\n"
                               "  aehrl assign runs/aehrl4-setting_a-s0 contexts/000.context.json "
                               "--augment 8 --samples 4 --polish 1000")
     p.add_argument("checkpoint", metavar="CHECKPOINT",
-                   help="a directory written by aehrl train, or an MLflow model URI (runs:/<run id>/model)")
+                   help="a directory written by aehrl train, a planner a plugin ships (wp1; a directory of that "
+                        "name wins), or an MLflow model URI (runs:/<run id>/model)")
     p.add_argument("context", metavar="CONTEXT", help="context file (.json or .yaml)")
     p.add_argument("--out", metavar="PLAN", help="write the plan here (.json or .yaml); default: stdout")
     p.add_argument("--augment", type=int, default=1, metavar="K",

@@ -14,12 +14,14 @@ import aehrl_core as ae
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.evaluate.bound import upper_bound
+from aehrl_core.planners import describe, planner
 from aehrl_core.plugins import default_plugins
 from aehrl_core.validate import validate_file
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("plugins", help="list installed plugins, their versions and parts")
+    p = sub.add_parser("plugins", help="list installed plugins, their versions and parts (shipped planners with "
+                                       "their provenance)")
     p.set_defaults(handler=cmd_plugins)
 
     p = sub.add_parser("validate", help="check YAML/JSON files (scenario, context, plan, hierarchy, ...)",
@@ -70,6 +72,8 @@ def cmd_plugins(args: argparse.Namespace) -> int:
         print(f"{name}  ({dist} {version})")
         for kind, names in plugins.parts_of(name).items():
             print(f"    {kind:<15} {', '.join(names)}")
+            for planner_name in names if kind == "planners" else ():
+                print(f"      {describe(planner(plugins.planners, planner_name))}")
     return 0
 
 

@@ -37,7 +37,8 @@ from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.logging import log_evaluation
 from aehrl_core.evaluate.stats import mean_std
 from aehrl_core.files import atomic_write, dump_data
-from aehrl_core.plugins import default_plugins
+from aehrl_core.planners import is_bare_name, planner_folder
+from aehrl_core.plugins import default_plugins, nearest
 from aehrl_core.signals import deferred_interrupts
 
 FORMAT = "aehrl-evaluation/1"
@@ -81,7 +82,8 @@ class ContenderResult:
 
 
 def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> list[Contender]:
-    """Checkpoint directories and baseline names (``NAME`` or ``NAME@BUDGET``) as contenders.
+    """Checkpoint directories, shipped planners' names (``wp1``; a checkpoint on disk of that name wins) and
+    baseline names (``NAME`` or ``NAME@BUDGET``) as contenders.
 
     A checkpoint directory may carry test-time settings (docs/results.md): ``RUN+aug8+samples4+polish1000``
     decodes 8 copies of each context, 4 plans each, and polishes the best with 1000 simulations.
@@ -96,7 +98,10 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
         if (first := given.setdefault(os.path.normpath(spec), n)) != n:
             raise AehrlError(f"'{spec}' is listed twice (contenders {first} and {n}): each contender is evaluated once")
         named = parse_contender(spec) if "+" in Path(spec).name else None
-        path = Path(named.run if named else spec)
+        run = named.run if named else spec
+        # a shipped planner's name, unless a checkpoint on disk has it
+        shipped = planner_folder(run, plugins.planners) if run in plugins.planners else None
+        path = shipped or Path(run)
         if (path / ck.META).is_file():
             meta = ck.load_meta(path)
             run_id = (meta.get("tracking") or {}).get("run_id")
@@ -116,7 +121,12 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
         name, _, budget = spec.partition("@")
         if problem := plugins.baselines.problem(name):
             hint = "" if path.suffix or "/" not in spec else f" ({spec} is not a checkpoint directory)"
-            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a baseline: {problem}{hint}")
+            if is_bare_name(name) and (planners := plugins.planners.names()):
+                baselines = plugins.baselines.names()
+                problem = (f"unknown planner or baseline '{name}'{nearest(name, planners + baselines)} "
+                           f"(planners: {', '.join(sorted(planners))}; baselines: {', '.join(sorted(baselines))})")
+            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a baseline nor a shipped planner: "
+                             f"{problem}{hint}")
         if budget and (not budget.isdigit() or int(budget) < 1):
             raise AehrlError(f"'{spec}': the budget after @ must be a whole number of simulator calls, at least 1")
         label = LABELS.get(name, name) + (f"@{budget}" if budget else "")
