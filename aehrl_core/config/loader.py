@@ -199,7 +199,7 @@ def _unwrap_model(tp: Any) -> type[BaseModel] | None:
     return None
 
 
-def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str, bool]:
+def _describe(err: dict[str, Any], model: type[BaseModel] | None) -> tuple[Loc, str, bool]:
     """``(loc, message, point at the key rather than its value)`` of one pydantic error."""
     loc: Loc = tuple(p for p in err["loc"] if isinstance(p, int) or not str(p).startswith(("function-", "tagged-union")))
     kind = err["type"]
@@ -208,7 +208,7 @@ def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str, bo
     if isinstance(inner, LocatedValueError):
         return loc + inner.loc, str(inner), False
     if kind == "extra_forbidden":
-        owner = _model_at(model, loc[:-1])
+        owner = _model_at(model, loc[:-1]) if model is not None else None
         known = sorted(owner.model_fields) if owner else []
         near = difflib.get_close_matches(str(loc[-1]), known, n=1)
         hint = f"; did you mean '{near[0]}'?" if near else ""
@@ -227,6 +227,19 @@ def _describe(err: dict[str, Any], model: type[BaseModel]) -> tuple[Loc, str, bo
     return loc, msg, False
 
 
+def located(exc: ValidationError, model: type[BaseModel] | None = None) -> LocatedValueError:
+    """A validator's own validation of a part (``model``, when it is one) failed with ``exc``: its first error (an
+    unknown key first, as a typo explains the key it misses) as the LocatedValueError that points the file's
+    error into that part (``humans.max``)."""
+    errors = sorted(exc.errors(), key=lambda err: err["type"] != "extra_forbidden")
+    loc, msg, _ = _describe(errors[0], model)
+    return LocatedValueError(loc, msg + _more(len(errors) - 1))
+
+
+def _more(count: int) -> str:
+    return f" (and {count} more error{'s' if count > 1 else ''})" if count else ""
+
+
 def validate(model: type[M], doc: Document, *, context: dict[str, Any] | None = None) -> M:
     """Validate ``doc.data`` as ``model``; the first error becomes a positioned ConfigError."""
     if doc.data is None:
@@ -236,9 +249,7 @@ def validate(model: type[M], doc: Document, *, context: dict[str, Any] | None = 
     except ValidationError as exc:
         errors = exc.errors()
         loc, msg, at_key = _describe(errors[0], model)
-        if len(errors) > 1:
-            msg += f" (and {len(errors) - 1} more error{'s' if len(errors) > 2 else ''})"
-        raise doc.error(loc, msg, at_key=at_key) from None
+        raise doc.error(loc, msg + _more(len(errors) - 1), at_key=at_key) from None
 
 
 def load(path: str | Path, model: type[M], *, context: dict[str, Any] | None = None) -> M:

@@ -115,6 +115,7 @@ YAML_CASES = {
     "unknown robot type": ("type: surveillance\nrobot_types: [uav, tank]\n", "unknown robot type 'tank'", "robot_types[1]"),
     "negative deadline": ("type: surveillance\ndeadline_s: -5\n", "greater than 0", "deadline_s"),
     "bool as int": ("type: surveillance\ntasks: true\n", "valid integer", "tasks"),
+    "range reversed": ("type: surveillance\nhumans: {min: 9, max: 3}\n", "must be greater than min (9)", "humans.max"),
 }
 
 

@@ -171,6 +171,11 @@ def test_bad_arguments_are_rejected():
             SurveillanceEnv(scenario="setting_a", **kwargs)
 
 
+def test_a_setting_that_draws_its_team_sizes_is_refused():
+    with pytest.raises(ValueError, match="setting_mix draws its team sizes per context"):
+        SurveillanceEnv(scenario="setting_mix")
+
+
 def test_invalid_actions_raise():
     env = make(HIER).unwrapped
     _, info = env.reset(seed=0)

@@ -134,7 +134,10 @@ class HierarchicalSurveillanceEnv(gymnasium.Env):
         self._rows = [np.array([self.fields.index(name) for name in option]) for option in self.options]
 
         config = self.scenario.config
-        self.sizes = {"humans": int(config.humans), "robots": int(config.robots), "tasks": int(config.tasks)}
+        self.sizes = {kind: getattr(config, kind) for kind in ("humans", "robots", "tasks")}
+        if not all(isinstance(n, int) for n in self.sizes.values()):
+            raise ValueError(f"{self.scenario.name} draws its team sizes per context, and the env's spaces need one: "
+                             "use a setting of fixed sizes")
         j = self.sizes["tasks"]
         self.n_candidates = np.array([self.sizes[f.candidates] + f.offset for f in self.decision_fields],
                                      dtype=np.int64)

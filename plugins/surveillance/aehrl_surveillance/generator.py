@@ -1,7 +1,8 @@
 """The scenario generator of docs/model.md §2.2: one context from one seeded numpy Generator.
 
-Draw order (fixed, so a seed means the same context everywhere): human cognitive tiers, their
-values, skill tiers, their values; robot types; POI coordinates (x, y per POI); difficulties.
+Draw order (fixed, so a seed means the same context everywhere): the size level (only where the
+setting has a range); human cognitive tiers, their values, skill tiers, their values; robot types;
+POI coordinates (x, y per POI); difficulties.
 """
 
 from __future__ import annotations
@@ -21,6 +22,19 @@ _HI = np.array([math.pi / 12, math.pi / 6, math.pi / 4])
 def _attribute(rng: np.random.Generator, k: int) -> np.ndarray:
     tiers = rng.integers(0, 3, size=k)
     return rng.uniform(_LO[tiers], _HI[tiers])
+
+
+def team_sizes(rng: np.random.Generator, counts: dict[str, int | tuple[int, int]]) -> dict[str, int]:
+    """One context's counts: a fixed count as it is; every ``(min, max)`` range from one draw, the size level ``l``
+    uniform in ``0 .. L-1`` (``L``: the number of values of the narrowest range), each ranged count then
+    ``min + round(l (max - min) / (L - 1))``, halves up. No range, no draw."""
+    ranged = [c for c in counts.values() if isinstance(c, tuple)]
+    if not ranged:
+        return dict(counts)
+    levels = min(hi - lo for lo, hi in ranged) + 1
+    level = int(rng.integers(0, levels))
+    return {name: c if not isinstance(c, tuple) else
+            c[0] + (2 * level * (c[1] - c[0]) + levels - 1) // (2 * (levels - 1)) for name, c in counts.items()}
 
 
 def generate_context(rng: np.random.Generator, *, humans: int, robots: int, tasks: int,

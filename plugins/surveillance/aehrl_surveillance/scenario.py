@@ -7,12 +7,13 @@ planner -- and is what the engine gets from ``plugins.scenarios.get("surveillanc
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from typing import Literal, get_args
+from typing import Annotated, Any, Literal, get_args
 
 import numpy as np
-from pydantic import Field, ValidationInfo, field_validator, model_validator
+from pydantic import (BeforeValidator, Field, TypeAdapter, ValidationError, ValidationInfo, field_validator,
+                      model_validator)
 
-from aehrl_core.config.loader import document_from, validate
+from aehrl_core.config.loader import document_from, located, validate
 from aehrl_core.config.parts import PartSpec, resolve
 from aehrl_core.config.scenario import ScenarioConfig
 from aehrl_core.domain.base import Pair, StrictModel
@@ -27,7 +28,7 @@ from aehrl_core.plugins import Plugins
 from aehrl_surveillance import features as ft
 from aehrl_surveillance.bound import upper_bound
 from aehrl_surveillance.fields import CAPTURE, DETECT, FIELDS, NAV
-from aehrl_surveillance.generator import generate_context
+from aehrl_surveillance.generator import generate_context, team_sizes
 from aehrl_surveillance.outcome import DIMS as OUTCOME_DIMS
 from aehrl_surveillance.outcome import outcome_rows
 from aehrl_surveillance.physics import PhysicsConfig, physics_legs
@@ -37,14 +38,50 @@ from aehrl_surveillance.simulator import (KIND_NAMES, CompiledContext, Outcome, 
 Fidelity = Literal["kinematic", "physics"]
 
 
+class SizeRange(StrictModel):
+    """A count drawn per context, ``{min: 5, max: 20}`` (docs/model.md §2.2: one draw scales every range)."""
+
+    min: int = Field(ge=1)
+    max: int = Field(ge=1)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SizeRange:
+        if self.max <= self.min:
+            raise LocatedValueError(("max",), f"must be greater than min ({self.min}); a fixed count is a number")
+        return self
+
+
+def _count(limit: int) -> Any:
+    """A count of entities: a number in ``[1, limit]``, or a :class:`SizeRange` inside it."""
+    number = TypeAdapter(Annotated[int, Field(strict=True, ge=1, le=limit)])
+
+    def check(value: Any) -> int | SizeRange:
+        if isinstance(value, list):
+            raise ValueError("a count is a number or a range {min: N, max: M}")
+        if not isinstance(value, (dict, SizeRange)):
+            try:
+                return number.validate_python(value)
+            except ValidationError as exc:
+                raise located(exc) from None
+        try:
+            drawn = SizeRange.model_validate(value)
+        except ValidationError as exc:
+            raise located(exc, SizeRange) from None
+        if drawn.max > limit:
+            raise LocatedValueError(("max",), f"must be at most {limit} (got {drawn.max})")
+        return drawn
+
+    return Annotated[int | SizeRange, BeforeValidator(check)]
+
+
 class SurveillanceConfig(ScenarioConfig):
     """A surveillance setting (docs/model.md §2.2): team sizes, area, and the models used."""
 
     type: Literal["surveillance"] = "surveillance"
     name: str = "surveillance"
-    humans: int = Field(5, ge=1, le=1000)
-    robots: int = Field(7, ge=1, le=1000)
-    tasks: int = Field(50, ge=1, le=10000)
+    humans: _count(1000) = 5
+    robots: _count(1000) = 7
+    tasks: _count(10000) = 50
     area: Pair = (2000.0, 2000.0)
     robot_types: list[str] = Field(default_factory=lambda: ["uav", "ugv"], min_length=1)
     human_model: PartSpec = PartSpec(type="paper")
@@ -106,8 +143,9 @@ class SurveillanceScenario:
     # -- contexts -------------------------------------------------------------------------
     def generate(self, rng: np.random.Generator) -> Context:
         c = self.config
-        return generate_context(rng, humans=c.humans, robots=c.robots, tasks=c.tasks, area=c.area,
-                                robot_types=c.robot_types)
+        sizes = team_sizes(rng, {name: (n.min, n.max) if isinstance(n, SizeRange) else n
+                                 for name, n in (("humans", c.humans), ("robots", c.robots), ("tasks", c.tasks))})
+        return generate_context(rng, **sizes, area=c.area, robot_types=c.robot_types)
 
     def context(self, split: str, seed: int, index: int) -> Context:
         """Context ``index`` of the ``split`` stream under ``seed`` (docs/model.md §2.2)."""
