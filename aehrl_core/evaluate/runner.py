@@ -118,6 +118,9 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
                 out.append(Contender(f"{meta['model']} best-of-{samples}", "learned", str(path), samples=samples,
                                      train_run_id=run_id, setting=meta.get("setting")))
             continue
+        if named is not None and is_bare_name(named.run):  # settings follow a checkpoint or a planner, no baseline
+            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a shipped planner: "
+                             f"{plugins.planners.problem(named.run)}")
         name, _, budget = spec.partition("@")
         if problem := plugins.baselines.problem(name):
             hint = "" if path.suffix or "/" not in spec else f" ({spec} is not a checkpoint directory)"
