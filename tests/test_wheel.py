@@ -73,3 +73,40 @@ def test_wheel_carries_the_bundled_files_and_runs_outside_the_checkout(tmp_path)
                   "--out", "run", *overrides)
     assert trained.returncode == 0, trained.stderr
     assert (work / "run" / "model.pt").is_file() and (work / "run" / "model.yaml").is_file()
+
+
+#: the scenario plugin's wheel, its shipped planner's weights included, stays under this many bytes
+PLUGIN_WHEEL_LIMIT = 4_000_000
+
+
+@pytest.mark.slow(seconds=12)  # build + install + a planning process
+def test_the_scenario_plugins_wheel_carries_the_shipped_planner_and_plans_with_it(tmp_path):
+    plugin = ROOT / "plugins" / "surveillance"
+    src = tmp_path / "src"
+    shutil.copytree(plugin, src, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build"))
+    out = tmp_path / "dist"
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--no-build-isolation",
+                    "--wheel-dir", str(out), str(src)], check=True, capture_output=True, timeout=300)
+    (wheel,) = out.glob("aehrl_surveillance-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    shipped = plugin / "aehrl_surveillance" / "planners"
+    for path in shipped.rglob("*"):
+        if path.is_file() and "__pycache__" not in path.parts:
+            assert f"aehrl_surveillance/planners/{path.relative_to(shipped).as_posix()}" in names
+    assert {"model.pt", "model.yaml", "provenance.yaml"} <= {Path(n).name for n in names if "/planners/wp1/" in n}
+    assert wheel.stat().st_size < PLUGIN_WHEEL_LIMIT, wheel.stat().st_size
+
+    target = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--target", str(target),
+                    str(wheel)], check=True, capture_output=True, timeout=300)
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(target)}
+    code = ("import json, aehrl_core as ae, aehrl_surveillance; s = ae.load_scenario('setting_a'); "
+            "p = ae.load_policy('wp1'); p.assign(s.context('evaluation', 0, 0)); "
+            "print(json.dumps([aehrl_surveillance.__file__, p.source]))")
+    done = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    module, source = (Path(p) for p in json.loads(done.stdout))
+    assert module.is_relative_to(target) and source == target / "aehrl_surveillance" / "planners" / "wp1"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from importlib.resources import files
+
 from aehrl_core import hookimpl
 from aehrl_surveillance.baselines import greedy, local_search
 from aehrl_surveillance.human import PaperHumanModel
@@ -41,3 +43,9 @@ def aehrl_register_envs(registry) -> None:
 def aehrl_register_baselines(registry) -> None:
     registry.add("greedy", greedy)
     registry.add("local_search", local_search)
+
+
+@hookimpl
+def aehrl_register_planners(registry) -> None:
+    # package data: model.pt, model.yaml, provenance.yaml (docs/training.md, "The shipped planner")
+    registry.add("wp1", files("aehrl_surveillance") / "planners" / "wp1")
