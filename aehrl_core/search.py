@@ -5,9 +5,9 @@ A whole-plan policy reads a plan as its reference and scores, per POI and field,
 plan's own choice there (its *proposal*: logit margins, ``(j, n)`` per field). The search starts from the better
 of the reference's plan and the policy's own (one pass), asks the policy for its proposal on the plan it has,
 and walks the single changes in the order the policy ranks them, each one simulated and kept when it scores
-more, until ``calls`` simulations are spent. After ``refresh`` kept changes the improved plan is read again as
-the reference and the walk goes on from its new proposal; a proposal whose every change has been tried without
-gain ends the walk, and what is left of the budget goes to the scenario's own local search from the best plan
+more, until ``calls`` simulations are spent. When a proposal's changes are all tried (or after ``refresh`` kept
+changes, where ``refresh`` is set) the improved plan is read again as the reference and the walk goes on from its
+new proposal; a proposal whose every change has been tried without gain ends the walk, and what is left of the budget goes to the scenario's own local search from the best plan
 (``local_search`` with ``start_plans``), so the result is never worse than the plan the walk began from.
 
 The walk's order is *layered*: first each (POI, field)'s best change by margin, ranked over all of them, then each
@@ -69,7 +69,7 @@ def ranked_moves(proposal: Proposal, choice: Choice, fields: list[str], *, layer
 
 
 def walk(score: Callable[[Choice], float], propose: Callable[[Choice], Proposal], start: Choice, start_score: float,
-         fields: list[str], calls: int, *, first: Proposal | None = None, refresh: int = 8, layered: bool = True
+         fields: list[str], calls: int, *, first: Proposal | None = None, refresh: int = 0, layered: bool = True
          ) -> tuple[Choice, float, SearchTrace]:
     """The policy-ordered walk of the module's docstring, at most ``calls`` simulations; the best plan, its score,
     and the trace. ``score`` is one simulation; ``propose`` one reading of the plan by the policy; ``first`` a
@@ -117,7 +117,7 @@ def best_start(score: Callable[[Choice], float], candidates: list[tuple[Choice, 
     return best, best_score
 
 
-def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int = 8, layered: bool = True,
+def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int = 0, layered: bool = True,
            anneal: bool = True, order: str = "policy", start: str = "best") -> tuple[Choice, SearchTrace]:
     """A whole-plan ``policy`` (:class:`~aehrl_core.models.hierarchy.HierarchicalPolicy` that ``proposes``) guiding
     ``calls`` simulations on ``context``: the module's search. Returns the best plan (index arrays) and its trace.
