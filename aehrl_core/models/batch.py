@@ -14,6 +14,19 @@ from aehrl_core.domain.scenario import PlanStateHook, Scenario
 ATTRIBUTES = ("humans", "robots", "tasks")
 
 
+def team_size(context: Context) -> tuple[int, int, int]:
+    """``(humans, robots, tasks)``: contexts of one team size share a batch."""
+    return len(context.humans), len(context.robots), len(context.tasks)
+
+
+def by_size(contexts: Sequence[Context]) -> list[list[int]]:
+    """The positions of ``contexts`` grouped by team size, smallest first, each group in order."""
+    groups: dict[tuple[int, int, int], list[int]] = {}
+    for n, c in enumerate(contexts):
+        groups.setdefault(team_size(c), []).append(n)
+    return [groups[size] for size in sorted(groups)]
+
+
 @dataclass(frozen=True)
 class ContextBatch:
     """Per-entity features and task positions.

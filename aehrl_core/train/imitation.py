@@ -6,7 +6,7 @@ expert, paced co-drivers); a search baseline finds it per context in a fraction 
 scenario's plugins, ``local_search`` at ``budget`` simulations by default) for plans of that
 iteration's training contexts, keep them in a buffer, and take ``steps`` gradient steps of the
 negative log-likelihood of minibatches drawn from the whole buffer (teacher forcing: the same
-vectorised pass PPO's update uses). PPO continues from there on fresh contexts. Off by default
+vectorised pass PPO's update uses; where team sizes vary, from its contexts of the iteration's size). PPO continues from there on fresh contexts. Off by default
 (K = 0): the paper trains with PPO alone.
 
 The teacher runs in the trainer's simulator workers. Its seeds and the minibatch draws come from the
@@ -34,7 +34,7 @@ import numpy as np
 import torch
 
 from aehrl_core.files import atomic_write
-from aehrl_core.models.batch import ContextBatch
+from aehrl_core.models.batch import ContextBatch, by_size, team_size
 from aehrl_core.train import rollout
 from aehrl_core.train.config import ImitationConfig
 from aehrl_core.train.rollout import ContextKey, Job
@@ -92,8 +92,10 @@ class Imitation:
         self.config = config
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x1417]))
         self.indices: list[int] = []  #: training-stream indices of the buffered contexts
+        self.sizes: list[tuple[int, int, int]] = []  #: their team sizes (rebuilt after a resume)
         self.choices: dict[str, list[np.ndarray]] = {}
-        self._features: ContextBatch | None = None  #: the buffered contexts' tensors (rebuilt after a resume)
+        #: per team size, the tensors of the buffered contexts of that size, in buffer order (rebuilt after a resume)
+        self._features: dict[tuple[int, int, int], ContextBatch] | None = None
 
     def iteration(self, trainer, keys: list[ContextKey], contexts: list) -> dict[str, float]:
         cfg, policy = self.config, trainer.policy
@@ -105,11 +107,16 @@ class Imitation:
         jobs = [(k, cfg.teacher, cfg.budget, s, st) for k, s, st in zip(keys, seeds, starts)]
         taught = self._taught(trainer, jobs)
         teacher = [job[0] for job in trainer.scorer.score([Job(k, [c]) for k, c in zip(keys, taught)])]
-        if self._features is None and self.indices:  # a resumed buffer: its contexts regenerated once
+        if self._features is None:  # a resumed buffer: its contexts regenerated once
             buffered = [("train", trainer.seed, i) for i in self.indices]
-            self._features = trainer.batch(buffered, [trainer.scenario.context(*k) for k in buffered])
-        self._features = fresh if self._features is None else ContextBatch.cat([self._features, fresh])
+            again = [trainer.scenario.context(*k) for k in buffered]
+            self.sizes = [team_size(c) for c in again]
+            self._features = {self.sizes[g[0]]: trainer.batch([buffered[n] for n in g], [again[n] for n in g])
+                              for g in by_size(again)}
+        size = team_size(contexts[0])  # every context of an iteration has one size
+        self._features[size] = ContextBatch.cat([self._features[size], fresh]) if size in self._features else fresh
         self.indices += [k[2] for k in keys]
+        self.sizes += [size] * len(keys)
         for choice in taught:
             for f, a in choice.items():
                 self.choices.setdefault(f, []).append(np.asarray(a, dtype=np.int64))
@@ -123,10 +130,11 @@ class Imitation:
         t2 = time.perf_counter()
         policy.train()
         nll = 0.0
+        same = [n for n, s in enumerate(self.sizes) if s == size]  # minibatches of this iteration's size
         for _ in range(cfg.steps):
-            rows = self.rng.choice(len(self.indices), size=min(cfg.minibatch, len(self.indices)), replace=False)
-            step_batch = self._features.index(torch.as_tensor(rows))
-            actions = {f: torch.as_tensor(np.stack([v[r] for r in rows]), device=trainer.device)
+            rows = self.rng.choice(len(same), size=min(cfg.minibatch, len(same)), replace=False)
+            step_batch = self._features[size].index(torch.as_tensor(rows))
+            actions = {f: torch.as_tensor(np.stack([v[same[r]] for r in rows]), device=trainer.device)
                        for f, v in self.choices.items()}
             out = policy(step_batch.to(trainer.device), actions)
             j = step_batch.tasks.shape[1]
@@ -180,11 +188,19 @@ class Imitation:
     # -- state ------------------------------------------------------------------------------
     def state_dict(self) -> dict:
         return {"indices": torch.tensor(self.indices, dtype=torch.int64),
-                "choices": {f: torch.from_numpy(np.stack(v)) for f, v in self.choices.items()},
+                "choices": {f: _saved(v) for f, v in self.choices.items()},
                 "rng": json.dumps(self.rng.bit_generator.state)}
 
     def load_state_dict(self, state: dict) -> None:
         self.indices = [int(i) for i in state["indices"]]
-        self.choices = {f: list(t.numpy()) for f, t in state["choices"].items()}
+        self.choices = {f: [np.asarray(row) for row in v] for f, v in state["choices"].items()}
         self.rng.bit_generator.state = json.loads(state["rng"])
         self._features = None  # the loaded buffer's tensors are built at the next iteration
+
+
+def _saved(rows: list[np.ndarray]) -> torch.Tensor | list[torch.Tensor]:
+    """A buffered field's plans for a checkpoint: one ``(n, j)`` tensor, or one tensor per plan where ``j`` varies."""
+    if len({r.shape for r in rows}) == 1:
+        return torch.from_numpy(np.stack(rows))
+    return [torch.from_numpy(r) for r in rows]
+
