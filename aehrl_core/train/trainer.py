@@ -10,11 +10,8 @@ Seeds are threaded: one ``SeedSequence(seed)`` spawns the sampling ``torch.Gener
 minibatch shuffler, the sampled-reward seeds and the team-size draws; contexts are ``("train", seed, n)`` of
 the stream.
 
-A batch holds contexts of one team size. A scenario that draws its sizes per context (docs/model.md §2.2)
-trains from a pool: each iteration draws one of the pool's contexts uniformly, and its batch is
-``batch_contexts`` contexts of that one's size, taken in turn from the pool's contexts of that size (so a
-pool of one size is cycled in order, as it always was). Validation contexts of several sizes are scored
-one size at a time.
+Which contexts an iteration trains on, one team size a batch, is ``contexts.py``'s; validation contexts of
+several sizes are scored one size at a time.
 """
 
 from __future__ import annotations
@@ -23,44 +20,20 @@ import functools
 import json
 import math
 import time
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import torch
 
-from aehrl_core.domain.context import Context
 from aehrl_core.domain.scenario import Scenario
-from aehrl_core.errors import ArgumentError
 from aehrl_core.models.batch import ContextBatch, by_size
 from aehrl_core.models.hierarchy import HierarchicalPolicy, PolicyOut
 from aehrl_core.train.advantages import shared_advantages, value_advantages
 from aehrl_core.train.config import PPOConfig
+from aehrl_core.train.contexts import RunContexts, cached
 from aehrl_core.train.imitation import Imitation
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
 from aehrl_core.train.rollout import Job, Scorer
-
-
-REFERENCE_CACHE = 20_000  #: reference plans kept per trainer (a pool's are computed once)
-COVER = 4  #: validation contexts of several team sizes are chosen among this many times as many of the stream
-
-
-def covering(contexts: Sequence[Context], count: int) -> list[int]:
-    """The positions of ``count`` of ``contexts`` taken in turn from each team size, in stream order within a size:
-    the first ``count`` where all have one size."""
-    rank = {n: r for group in by_size(contexts) for r, n in enumerate(group)}
-    return sorted(sorted(rank, key=lambda n: (rank[n], n))[:count])
-
-
-def _cached(cache: dict, keys, make) -> list:
-    """``cache[k]`` for each key, ``make(missing keys)`` filling the keys it lacks (emptied when it would outgrow
-    :data:`REFERENCE_CACHE`)."""
-    missing = [k for k in dict.fromkeys(keys) if k not in cache]
-    if missing:
-        if len(cache) + len(missing) > REFERENCE_CACHE:
-            cache.clear()
-        cache.update(zip(missing, make(missing)))
-    return [cache[k] for k in keys]
 
 
 @dataclass
@@ -126,50 +99,17 @@ class PPOTrainer:
         self.generator = torch.Generator(device=self.device).manual_seed(int(streams[0].generate_state(1)[0]))
         self.shuffle = np.random.default_rng(streams[1])
         self.sample_seeds = np.random.default_rng(streams[2])
-        #: each iteration's draw of a pool context, whose team size is the iteration's; drawn in iteration order
-        #: from the start, also after a resume, so nothing of it is saved
-        self.size_draws = np.random.default_rng(streams[3])
+        self.run_contexts = RunContexts(scenario, config, seed, np.random.default_rng(streams[3]))
         self.optimizer = torch.optim.Adam(policy.parameters(), lr=config.lr)
         self.iterations_done = 0
-        self._validation: tuple[list, list] | None = None  #: the validation keys and contexts
-        self._groups: list[list[int]] = []  #: the pool's indices by team size (by_size)
-        self._group_of: dict[int, int] = {}  #: per pool index, its group
-        self._drawn: list[int] = []  #: per iteration so far, the group of its batch
         self._references: dict = {}  #: per context key, the hierarchy's reference plan (docs/model.md §6.7)
         self._rows: dict = {}  #: per context key of a pool, its row of the batch
-        self._pool: dict = {}  #: per context key of a pool, the context
         self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
     def contexts(self, it: int) -> tuple[list, list]:
-        """Iteration ``it``'s training keys and contexts, all of one team size."""
-        b, pool = self.config.batch_contexts, self.config.context_pool
-        if not pool:
-            keys = [("train", self.seed, it * b + n) for n in range(b)]
-            contexts = [self.scenario.context(*k) for k in keys]
-            if len(by_size(contexts)) > 1:
-                raise ArgumentError(f"{self.scenario.name} draws its team sizes per context and a batch holds one "
-                                    "size: train it from a pool (the trainer's context_pool)")
-            return keys, contexts
-        keys = [("train", self.seed, n) for n in self._pool_indices(it)]
-        return keys, self._pool_contexts(keys)
-
-    def _pool_contexts(self, keys) -> list:
-        return _cached(self._pool, keys, lambda todo: [self.scenario.context(*k) for k in todo])
-
-    def _pool_indices(self, it: int) -> list[int]:
-        """Iteration ``it``'s ``batch_contexts`` pool indices, of one team size (the module docstring)."""
-        b, pool = self.config.batch_contexts, self.config.context_pool
-        if not self._groups:
-            self._groups = by_size(self._pool_contexts([("train", self.seed, n) for n in range(pool)]))
-            self._group_of = {n: g for g, members in enumerate(self._groups) for n in members}
-        if len(self._groups) == 1:
-            members, turn = self._groups[0], it
-        else:
-            while len(self._drawn) <= it:
-                self._drawn.append(self._group_of[int(self.size_draws.integers(0, pool))])
-            members, turn = self._groups[self._drawn[it]], self._drawn[:it].count(self._drawn[it])
-        return [members[(turn * b + n) % len(members)] for n in range(b)]
+        """Iteration ``it``'s training keys and contexts, all of one team size (``contexts.py``)."""
+        return self.run_contexts.training(it)
 
     def batch(self, keys, contexts) -> ContextBatch:
         """The policy's batch for these contexts; a reference plan's are computed once per context, in the workers."""
@@ -181,13 +121,13 @@ class PPOTrainer:
             fresh = self._fresh_batch(todo, [given[k] for k in todo])
             return [fresh.index(slice(n, n + 1)) for n in range(len(todo))]
 
-        return ContextBatch.cat(_cached(self._rows, keys, rows))
+        return ContextBatch.cat(cached(self._rows, keys, rows))
 
     def _fresh_batch(self, keys, contexts) -> ContextBatch:
         if not self.policy.has_reference:
             return ContextBatch.from_contexts(self.scenario, contexts)
         name = self.policy.config.reference
-        refs = _cached(self._references, keys, lambda todo: self.scorer.references(todo, name))
+        refs = cached(self._references, keys, lambda todo: self.scorer.references(todo, name))
         return self.policy.batch(contexts, refs)
 
     def _rewards(self, keys, choices, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -327,19 +267,8 @@ class PPOTrainer:
 
     # -- validation -------------------------------------------------------------------------
     def validation_set(self) -> tuple[list, list]:
-        """The fixed validation keys and contexts: ``("validation", seed, 0..V-1)``; where those differ in team size,
-        V of the first ``COVER * V`` taken in turn from each size (:func:`covering`), so that they cover the sizes."""
-        if self._validation is None:
-            v = self.config.validation_contexts
-            keys = [("validation", self.seed, n) for n in range(v)]
-            contexts = [self.scenario.context(*k) for k in keys]
-            if len(by_size(contexts)) > 1:
-                keys = [("validation", self.seed, n) for n in range(COVER * v)]
-                contexts = [self.scenario.context(*k) for k in keys]
-                chosen = covering(contexts, v)
-                keys, contexts = [keys[n] for n in chosen], [contexts[n] for n in chosen]
-            self._validation = keys, contexts
-        return self._validation
+        """The fixed validation keys and contexts, covering the team sizes where they vary (``contexts.py``)."""
+        return self.run_contexts.validation()
 
     def validate(self) -> dict[str, float]:
         """Greedy plans on the validation set (:meth:`validation_set`); over several team sizes, each size's metrics
