@@ -54,6 +54,8 @@ class RunContexts:
         self._group_of: dict[int, int] = {}  #: per pool index, its group
         self._drawn: list[int] = []  #: per iteration so far, the group of its batch
         self._validation: tuple[list[ContextKey], list[Context]] | None = None
+        if not config.context_pool:
+            self.training(0)  # a stream of several team sizes is refused before the run starts
 
     def training(self, it: int) -> tuple[list[ContextKey], list[Context]]:
         """Iteration ``it``'s keys and contexts, all of one team size."""

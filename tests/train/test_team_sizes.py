@@ -70,9 +70,14 @@ def test_a_fixed_setting_cycles_its_pool_in_order():
     assert [[k[2] for k in keys] for keys, _ in _batches(trainer, 4)] == [[0, 1], [2, 3], [4, 0], [1, 2]]
 
 
-def test_without_a_pool_several_sizes_are_refused(ranges):
+def test_without_a_pool_several_sizes_are_refused_before_the_run_starts(tmp_path, ranges):
     with pytest.raises(ArgumentError, match="small_mix draws its team sizes per context .* context_pool"):
-        _trainer(ranges, batch_contexts=4).contexts(0)
+        _trainer(ranges, batch_contexts=4)
+    with pytest.raises(ArgumentError, match="context_pool"):
+        ae.train_model("aehrl4", ranges, iterations=1, out=tmp_path / "run", tracking=False,
+                       overrides={**TINY, "batch_contexts": 4}, progress=False)
+    assert not (tmp_path / "run").exists()
+    assert _trainer(ranges, batch_contexts=1).contexts(3)[0] == [("train", 0, 3)]  # one context a batch is one size
 
 
 def test_validation_covers_every_size_and_scores_each_alone(ranges):
