@@ -2,6 +2,9 @@
 
     .venv/bin/python benchmarks/train.py [--settings a b c] [--iterations 3] [--model aehrl4] [--busy]
 
+A setting is a letter (``a``: setting_a) or a scenario's name (``mix``: setting_mix, whose iterations each
+draw a team size: their sizes are printed beside their times).
+
 Uses the hierarchy's default trainer settings (see docs/training.md; ``--set threads=1`` to try
 others). The first iteration (worker start-up) is not timed. A hierarchy with the imitation warm start
 (aehrl4: its first 20 iterations learn local search's plans) times warm-start iterations first: each kind
@@ -67,6 +70,7 @@ def main(argv: list[str] | None = None) -> None:
 
     import aehrl_core as ae
     from aehrl_core.config.hierarchy import hierarchy_path, load_hierarchy
+    from aehrl_core.models.batch import team_size
     from aehrl_core.models.hierarchy import build_policy
     from aehrl_core.plugins import default_plugins
     from aehrl_core.train.rollout import Scorer
@@ -78,7 +82,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{'setting':<10}{'kind':<11}{'plans/it':>9}{'ctx/s':>8}" + "".join(f"{p:>9}" for p in PHASES)
           + "  (seconds per iteration)")
     for name in args.settings:
-        scenario = ae.load_scenario(f"setting_{name}" if len(name) == 1 else name)
+        scenario = ae.load_scenario(name)
         cls, config = resolve_trainer(hierarchy.trainer.type, hierarchy.trainer.params, parse_overrides(args.set),
                                       plugins)
         torch.set_num_threads(config.threads)
@@ -104,6 +108,11 @@ def main(argv: list[str] | None = None) -> None:
                         stop.set()
                         spinner.join()
                 walls[label] = sum(w for w, _ in timed) / len(timed)
+                sizes = [team_size(trainer.contexts(it)[1][0]) for it in range(trainer.iterations_done - len(timed),
+                                                                                  trainer.iterations_done)]
+                if len(set(sizes)) > 1:  # a setting with team-size ranges: each iteration's size beside its time
+                    print(f"{'':<10}by iteration (humans/robots/POIs: seconds): " + ", ".join(
+                        f"{'/'.join(map(str, size))}: {wall:.2f}" for size, (wall, _) in zip(sizes, timed)))
                 for what, (count, wall, mean) in by_kind(timed).items():
                     plans = config.batch_contexts * (config.samples_per_context if what == "ppo" else 1)
                     print(f"{scenario.name + ('' if label == 'quiet' else ' +busy'):<10}{what:<11}{plans:>9}"
