@@ -2,7 +2,8 @@
 
 1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline on one budget, and beside them the
    lead planner WP1 on the same wall-clock budget; evaluate each on 100 unseen contexts as soon as it is
-   trained, and RA, greedy and local search (on a budget that fits) on the same contexts;
+   trained, and RA, greedy, local search (on a budget that fits) and the planner the scenario plugin ships
+   trained (``WP1 shipped``) on the same contexts;
 2. compare: Welch t-tests, ``comparison.{md,csv,png}`` and the pareto picture; print a table that fits a
    terminal and a plain reading of it;
 3. draw AeHRL4's pictures (timeline, route map, attention).
@@ -40,6 +41,7 @@ from aehrl_core.errors import AehrlError, ArgumentError
 from aehrl_core.evaluate import plots, reading
 from aehrl_core.evaluate.compare import compare, load_reports
 from aehrl_core.evaluate.runner import machine
+from aehrl_core.planners import planner_folder
 from aehrl_core.signals import stop_requests
 from aehrl_core.tracking import DEFAULT_URI, TAG_EVALUATION_ID, TAG_MODEL, Tracker, resolve_uri
 from aehrl_core.train import checkpoint as ck
@@ -51,6 +53,8 @@ MODELS = (("aehrl4", 12), ("athrl4", 12), ("hrl4", 12), ("atrl", 12))
 #: the lead planner (the README's model, docs/training.md "Whole-plan options"), (hierarchy, iterations): the
 #: iterations whose training loop takes as long as the paper's models' loops take on average (docs/demo.md)
 LEAD: tuple[str, int] | None = ("wp1", 110)
+#: the scenario plugin's trained planners (``aehrl plugins``), evaluated beside the models the demo trains
+SHIPPED = ("wp1",)
 SEARCH_BUDGET = 1000  #: local search's simulator calls per plan: its 100 plans take about as long as a training
 BASELINES = ("random", "greedy", "local_search")
 EPISODES = 100
@@ -97,14 +101,16 @@ def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namesp
                       "out": str(run_dir), "overrides": overrides, "progress": False}), ""
 
 
-def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: Tracker) -> bool:
+def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: Tracker,
+               sources: list[str] | None = None) -> bool:
     """Whether the report at ``path`` holds exactly these contenders on these contexts, every model's weights
     are older than it (a model trained further since has to be evaluated again), and each contender's MLflow
     run is FINISHED."""
     if not path.is_file():
         return False
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(spec.partition("@")[0], int(spec.partition("@")[2] or 0) or None) for spec in specs]
+    wanted = [(source or spec.partition("@")[0], int(spec.partition("@")[2] or 0) or None)
+              for spec, source in zip(specs, sources or [None] * len(specs))]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
             [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
         return False
@@ -122,9 +128,11 @@ def _evaluate_step(specs: list[str], path: Path, args: argparse.Namespace) -> de
                          "out": str(path), "workers": 0, "progress": False})
 
 
-def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict, tracker: Tracker
-              ) -> tuple[list[Job], list[str], list[Path]]:
-    """The jobs, in the order they start (:data:`ORDER`); the models' run folders; every evaluation report."""
+def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict, tracker: Tracker,
+              shipped: dict[str, Path] | None = None) -> tuple[list[Job], list[str], list[Path]]:
+    """The jobs, in the order they start (:data:`ORDER`); the models' run folders; every evaluation report.
+    ``shipped``: the planners to evaluate beside them, name -> folder."""
+    shipped = shipped or {}
     out = Path(args.out)
     jobs, runs, reports = {}, [], []
     for name, iterations in [*MODELS, *([LEAD] if LEAD else [])]:
@@ -147,6 +155,12 @@ def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict, tracker: 
     jobs["baselines"] = Job("baselines (" + ", ".join(baselines).replace("random", "RA") + ")",
                             [] if done else [_evaluate_step(baselines, report, args)],
                             "already evaluated" if done else "")
+    for name in shipped:  # trained already: an evaluation alone
+        report = out / "evaluations" / f"{setting}-shipped-{name}.json"
+        reports.append(report)
+        done = _evaluated(report, [name], args, tracker, [str(shipped[name])])
+        jobs[f"shipped-{name}"] = Job(f"{name} (shipped)", [] if done else [_evaluate_step([name], report, args)],
+                                      "already evaluated" if done else "")
     first = [jobs.pop(name) for name in ORDER if name in jobs]
     return first + list(jobs.values()), runs, reports
 
@@ -273,7 +287,10 @@ def _run(args: argparse.Namespace, stop: threading.Event) -> int:
     if not any(key == "imitation" or key.startswith("imitation.") for key in overrides):
         overrides["imitation.iterations"] = 0
     overrides.setdefault("imitation.cache", str(out / "teacher"))
-    setting = ae.load_scenario(args.scenario).name  # a bad name stops here, before any training
+    scenario = ae.load_scenario(args.scenario)  # a bad name stops here, before any training
+    setting = scenario.name
+    shipped = {name: planner_folder(name, scenario.plugins.planners) for name in SHIPPED
+               if name in scenario.plugins.planners}
     uri = resolve_uri(None)
     info = machine()
     print(f"aehrl demo on {info['cpus']} CPU(s), {info['processor']}, load average {info['load_average']}")
@@ -284,7 +301,7 @@ def _run(args: argparse.Namespace, stop: threading.Event) -> int:
     phases.append(("MLflow store ready", time.time() - t0))
     print(f"1/3 training and evaluating on {setting}, {args.jobs} jobs at a time (one core each; their output: "
           f"{out / 'logs'}/)")
-    jobs, runs, reports = plan_jobs(args, setting, overrides, tracker)
+    jobs, runs, reports = plan_jobs(args, setting, overrides, tracker, shipped)
     t0 = time.time()
     _stopped(stop)
     run_jobs(jobs, args.jobs, out / "logs", args.quiet, stop)

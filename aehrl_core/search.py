@@ -118,7 +118,8 @@ def best_start(score: Callable[[Choice], float], candidates: list[tuple[Choice, 
 
 
 def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int = 0, layered: bool = True,
-           anneal: bool = True, order: str = "policy", start: str = "best") -> tuple[Choice, SearchTrace]:
+           anneal: bool = True, order: str = "policy", start: str = "best", walk_share: float = 1.0
+           ) -> tuple[Choice, SearchTrace]:
     """A whole-plan ``policy`` (:class:`~aehrl_core.models.hierarchy.HierarchicalPolicy` that ``proposes``) guiding
     ``calls`` simulations on ``context``: the module's search. Returns the best plan (index arrays) and its trace.
 
@@ -156,7 +157,8 @@ def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int
         one_pass = {name: read[name].argmax(-1) for name in fields}
         begin, begin_score = best_start(score, [(reference.choice, reference.score), (one_pass, None)])
         left -= 1
-    choice, best, trace = walk(score, propose, begin, begin_score, fields, left, first=first, refresh=refresh,
+    walked = left if not anneal else min(left, math.ceil(walk_share * calls))
+    choice, best, trace = walk(score, propose, begin, begin_score, fields, walked, first=first, refresh=refresh,
                                layered=layered)
     trace.start = begin_score
     left -= trace.walked

@@ -33,6 +33,7 @@ SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search
          *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
 MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL", "wp1": "WP1"}
 BASELINES = ["RA", "greedy", f"local_search@{BUDGET}"]
+SHIPPED = "WP1 shipped"  #: the planner the surveillance plugin ships trained
 
 
 def _part_rows(out: Path) -> set[tuple]:
@@ -95,10 +96,11 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
     printed = capsys.readouterr().out
     assert "1/3 training and evaluating on setting_a, 2 jobs at a time" in printed
     reports = sorted(out.glob("evaluations/*.json"))
-    assert [p.name for p in reports] == [f"setting_a-{name}.json" for name in sorted([*MODELS, "baselines"])]
+    assert [p.name for p in reports] == [f"setting_a-{name}.json" for name in sorted([*MODELS, "baselines",
+                                                                                       "shipped-wp1"])]
     assert finished <= _report_rows(out)  # finished contexts kept as they were: not planned (nor timed) again
     contenders = load_reports(reports)["setting_a"]["contenders"]
-    assert sorted(contenders) == sorted([*MODELS.values(), *BASELINES])
+    assert sorted(contenders) == sorted([*MODELS.values(), *BASELINES, SHIPPED])  # the plugin's, untrained here
     for label in contenders:
         assert f"| {label} |" in printed
     table, paragraph = _printed_table_and_reading(printed)
@@ -139,7 +141,7 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
     before = {p: p.read_bytes() for p in reports}
     assert demo.main(SMALL) == 0  # finished: nothing trained, evaluated or logged again
     printed = capsys.readouterr().out
-    assert printed.count("already trained") == len(MODELS) and printed.count("already evaluated") == len(MODELS) + 1
+    assert printed.count("already trained") == len(MODELS) and printed.count("already evaluated") == len(MODELS) + 2
     assert {p: p.read_bytes() for p in reports} == before
     assert len(sweep_runs(uri, None, "train")) == len(MODELS)
     assert len(sweep_runs(uri, None, "evaluation")) == len(contenders)

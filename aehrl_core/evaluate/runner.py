@@ -104,18 +104,20 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
         path = shipped or Path(run)
         if (path / ck.META).is_file():
             meta = ck.load_meta(path)
-            run_id = (meta.get("tracking") or {}).get("run_id")
+            # a shipped planner's training run is in the store it was trained with, not this one
+            run_id = None if shipped else (meta.get("tracking") or {}).get("run_id")
+            model = meta["model"] + (" shipped" if shipped else "")  # beside a model trained here of that name
             if named is not None:
                 suffix = spec[len(named.run):]
-                out.append(Contender(meta["model"] + suffix, "learned", str(path), samples=named.samples,
+                out.append(Contender(model + suffix, "learned", str(path), samples=named.samples,
                                      train_run_id=run_id, setting=meta.get("setting"), augment=named.augment,
                                      polish=named.polish, passes=named.passes, best=named.best,
                                      search=named.search))
                 continue
-            base = Contender(meta["model"], "learned", str(path), train_run_id=run_id, setting=meta.get("setting"))
+            base = Contender(model, "learned", str(path), train_run_id=run_id, setting=meta.get("setting"))
             out.append(base)
             if samples > 1:
-                out.append(Contender(f"{meta['model']} best-of-{samples}", "learned", str(path), samples=samples,
+                out.append(Contender(f"{model} best-of-{samples}", "learned", str(path), samples=samples,
                                      train_run_id=run_id, setting=meta.get("setting")))
             continue
         if named is not None and is_bare_name(named.run):  # settings follow a checkpoint or a planner, no baseline

@@ -29,6 +29,10 @@ from aehrl_core.models.shapes import check
 class NARPolicyConfig(StrictModel):
     logit_clip: float = Field(10.0, gt=0)  #: logits are ``clip * tanh(q.k / (sqrt(d) clip))``, a soft cap
     reference_bias: float = Field(3.0, ge=0, le=50)  #: the logit bonus on the reference's choice at the start
+    #: the bonus is ``bias + log(n - 1)`` for a field of n candidates, so that the odds of keeping the reference's
+    #: choice against the others, all else equal, are the same at every team size (with a fixed bias a larger team
+    #: changes more of the reference); off: ``bias`` alone, as models trained before it have it
+    bias_per_candidates: bool = False
 
 
 class NARPolicy(nn.Module):
@@ -63,7 +67,9 @@ class NARPolicy(nn.Module):
         score = clip * torch.tanh((q @ keys.transpose(1, 2)) / (math.sqrt(d) * clip))
         if reference is not None:
             chosen = check(reference[field.name], b, j, name=f"reference[{field.name}]")
-            score = score + self.bias[field.name] * nn.functional.one_hot(chosen, keys.shape[1]).to(score.dtype)
+            n = keys.shape[1]
+            bias = self.bias[field.name] + (math.log(max(n - 1, 1)) if self.config.bias_per_candidates else 0.0)
+            score = score + bias * nn.functional.one_hot(chosen, n).to(score.dtype)
         return score
 
     def proposal(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, reference: dict[str, torch.Tensor]
