@@ -50,31 +50,28 @@ def _can_handle() -> bool:
 
 
 @contextmanager
-def keyboard_interrupts() -> Iterator[None]:
+def _handled(sig: int, handler) -> Iterator[None]:
+    """``handler`` for ``sig`` within the block, the previous one back after it."""
+    if not _can_handle():
+        yield
+        return
+    previous = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        signal.signal(sig, previous)
+
+
+def keyboard_interrupts():
     """Within the block SIGINT raises :class:`KeyboardInterrupt`, even in a process that was started with SIGINT
     ignored (a shell's background job, some CI runners: Python then never installs its own handler, and a
     ``kill -INT`` would be lost); the previous handler is back after it."""
-    if not _can_handle():
-        yield
-        return
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
+    return _handled(signal.SIGINT, signal.default_int_handler)
 
 
-@contextmanager
-def interrupt_on_sigterm() -> Iterator[None]:
+def interrupt_on_sigterm():
     """Within the block SIGTERM raises :class:`KeyboardInterrupt`; the previous handler is back after it."""
-    if not _can_handle():
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    return _handled(signal.SIGTERM, _interrupt)
 
 
 @contextmanager

@@ -5,9 +5,10 @@
 
 Contexts are the first N of the evaluation stream (seed 0), the ones ``aehrl evaluate`` uses, none of them seen
 in training. On each context in turn every contender plans it once, as a user plans one team: greedy, local
-search at each ``--budgets`` (simulator calls; seed = the context's index), and each learned contender (``RUN``
+search at each ``--budgets`` (simulator calls), and each learned contender (``RUN``
 plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass, raw) through ``load_policy(RUN).assign``;
-taking turns context by context, a slow minute slows every contender alike. ``--controls B`` adds, at budget B,
+taking turns context by context, a slow minute slows every contender alike. Each plans context n with the seed
+``aehrl evaluate`` gives it (``plan_seed(0, n)``), so greedy's and local search's scores are the evaluation's. ``--controls B`` adds, at budget B,
 the search's controls (aehrl_core/search.py): its walk in a random order from the same start, and in a random
 order from the reference's plan.
 
@@ -30,12 +31,13 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.assign import parse_contender
+from aehrl_core.domain.streams import plan_seed
 from aehrl_core.search import guided
 
 
 def contenders(run: str | None, scenario, specs: list[str], budgets: list[int], controls: list[int]
                ) -> dict[str, Callable]:
-    """``label -> plan(context, index)`` (a plan in the scenario's index arrays or a Plan), in the table's order."""
+    """``label -> plan(context, seed)`` (a plan in the scenario's index arrays or a Plan), in the table's order."""
     baselines = scenario.plugins.baselines
     out: dict[str, Callable] = {"greedy": lambda c, n: baselines.get("greedy")(scenario, c, seed=n)}
     for budget in budgets:
@@ -66,7 +68,7 @@ def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, di
     for n, context in enumerate(contexts):
         for label, plan in planners.items():
             t0 = time.perf_counter()
-            made = plan(context, n)
+            made = plan(context, plan_seed(0, n))
             rows[label]["seconds"].append(time.perf_counter() - t0)
             if isinstance(made, dict):
                 made = scenario.plan_from_indices(context, made)
