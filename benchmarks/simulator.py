@@ -27,7 +27,7 @@ import aehrl_core as ae
 from aehrl_core.baselines.random import random_choice
 
 SETTINGS = ("setting_a", "setting_b", "setting_c")
-SPEC_BOUND = 0.02
+FIDELITY_BOUND = 0.02
 
 
 def kinematic_rate(name: str, contexts: int, plans: int) -> tuple[float, int]:
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"\n(c) docs/model.md, 5: mean |physics - kinematic| expected score over {args.contexts} contexts")
     print(f"{'mean |gap|':>11} {'max |gap|':>10} {'mean points':>12} {'ratio':>8} {'bound':>6}")
     print(f"{figure['gap']:>11.2f} {figure['gap_max']:>10.2f} {figure['points']:>12.1f} {ratio:>8.2%} "
-          f"{SPEC_BOUND:>6.0%}  {'ok' if ratio <= SPEC_BOUND else 'OVER'}")
+          f"{FIDELITY_BOUND:>6.0%}  {'ok' if ratio <= FIDELITY_BOUND else 'OVER'}")
     print(f"\nload average after: {load()}")
 
 
