@@ -3,7 +3,7 @@
 1. train AeHRL4, its ablations AtHRL4 and HRL4 and the AtRL baseline on one budget, and beside them the
    lead planner WP1 on the same wall-clock budget; evaluate each on 100 unseen contexts as soon as it is
    trained, and RA, greedy, local search (on a budget that fits) and the planner the scenario plugin ships
-   trained (``WP1 shipped``) on the same contexts;
+   trained (``WP1-shipped``) on the same contexts;
 2. compare: Welch t-tests, ``comparison.{md,csv,png}`` and the pareto picture; print a table that fits a
    terminal and a plain reading of it;
 3. draw AeHRL4's pictures (timeline, route map, attention).

@@ -33,7 +33,7 @@ SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search
          *[a for k, v in TINY.items() for a in ("--set", f"{k}={v}")]]
 MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL", "wp1": "WP1"}
 BASELINES = ["RA", "greedy", f"local_search@{BUDGET}"]
-SHIPPED = "WP1 shipped"  #: the planner the surveillance plugin ships trained
+SHIPPED = "WP1-shipped"  #: the planner the surveillance plugin ships trained
 
 
 def _part_rows(out: Path) -> set[tuple]:

@@ -141,9 +141,9 @@ def test_a_checkpoint_on_disk_named_like_a_planner_wins(shipped, tmp_path, monke
 def test_evaluate_takes_a_planner_name_as_a_learned_contender_with_its_settings(shipped):
     plain, searched, greedy = resolve_contenders(["wp1", "wp1+search@200", "greedy"], default_plugins())
     # labelled apart from a model of the same name trained here
-    assert (plain.kind, plain.label, Path(plain.source)) == ("learned", "WP1 shipped", shipped)
+    assert (plain.kind, plain.label, Path(plain.source)) == ("learned", "WP1-shipped", shipped)
     assert (searched.kind, searched.label, searched.search, Path(searched.source)) == (
-        "learned", "WP1 shipped+search@200", 200, shipped)
+        "learned", "WP1-shipped+search@200", 200, shipped)
     assert (greedy.kind, greedy.source) == ("baseline", "greedy")
 
 
@@ -155,7 +155,7 @@ def test_the_planner_hook_is_called_through_the_plugin_manager(shipped, tmp_path
     assert set(plugins.planners.names()) == {"wp1", "mine"}
     assert planner(plugins.planners, "mine").folder == mine
     assert planner_folder("mine", plugins.planners) == mine
-    assert resolve_contenders(["mine"], plugins)[0].label == "Mine shipped"
+    assert resolve_contenders(["mine"], plugins)[0].label == "Mine-shipped"
 
 
 def test_a_planner_registered_twice_names_both_plugins(shipped):

@@ -106,7 +106,7 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
             meta = ck.load_meta(path)
             # a shipped planner's training run is in the store it was trained with, not this one
             run_id = None if shipped else (meta.get("tracking") or {}).get("run_id")
-            model = meta["model"] + (" shipped" if shipped else "")  # beside a model trained here of that name
+            model = meta["model"] + ("-shipped" if shipped else "")  # beside a model trained here of that name
             if named is not None:
                 suffix = spec[len(named.run):]
                 out.append(Contender(model + suffix, "learned", str(path), samples=named.samples,
