@@ -135,7 +135,9 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
         run = evaluations[label]
         assert run.info.status == "FINISHED" and run.data.tags["aehrl.episodes"] == str(EPISODES)
         assert run.data.metrics["eval/aps"] == pytest.approx(contender["summary"]["aps"], abs=1e-9)
-        if contender["kind"] == "learned":
+        if label == SHIPPED:  # trained elsewhere: its training run is in another store
+            assert "aehrl.train_run_id" not in run.data.tags
+        elif contender["kind"] == "learned":
             assert run.data.tags["aehrl.train_run_id"] == trains[label].info.run_id
 
     before = {p: p.read_bytes() for p in reports}
