@@ -11,5 +11,8 @@ trained:
   started: '2026-12-20T14:50:15+00:00'
   seconds: 1023.9
   iterations: 1300
-  machine: 2-vCPU AMD EPYC VM, Linux x86_64, torch 2.13.0+cpu, shared with other jobs
-scores: null
+  machine: 2-vCPU AMD EPYC VM, Linux x86_64, torch 2.13.0+cpu, shared with other jobs (52 % of a core on average)
+scores:  # aehrl evaluate wp1 greedy --scenario SETTING --episodes N --seed 0 (one pass, raw)
+  setting_a: {episodes: 500, seed: 0, aps: 641.6, greedy_aps: 618.7, makespan: 4376, greedy_makespan: 4137}
+  setting_b: {episodes: 500, seed: 0, aps: 1405.8, greedy_aps: 1389.5, makespan: 6599, greedy_makespan: 6176}
+  setting_c: {episodes: 100, seed: 0, aps: 2727.9, greedy_aps: 2879.4, makespan: 8876, greedy_makespan: 6884}
