@@ -88,3 +88,19 @@ def metric_steps(uri: str, run_id: str, key: str = "train/score_mean") -> list[i
 WP_SMALL = {"name": "WP1-small", "reference": "greedy", "embedding": {"type": "linear", "d": 16},
             "options": [{"name": "plan", "fields": ["robot", "nav", "capture", "detect"],
                          "encoder": {"type": "hca", "heads": 2, "layers": 2}, "policy": {"type": "nar"}}]}
+
+
+def validate_reports_each(folder: str, cases: dict, good: str) -> subprocess.CompletedProcess:
+    """``aehrl validate`` on every broken file of ``cases`` (name -> (line, column, key, fragments)) under
+    ``folder`` and on the good file ``good``, in one process: each broken file is its own line on stderr, at its
+    ``file:line:col key``, and the command still checks the others. Returns the run."""
+    names = sorted(cases)
+    proc = run_cli("validate", *[f"{folder}/{n}" for n in names], good, cwd=ROOT)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    lines = proc.stderr.splitlines()
+    assert len(lines) == len(names)
+    for name, got in zip(names, lines):
+        line, column, key, fragments = cases[name]
+        assert got.startswith(f"aehrl validate: {folder}/{name}:{line}:{column} {key}: "), got
+        assert all(f in got for f in fragments), got
+    return proc

@@ -19,7 +19,7 @@ from pydantic import BaseModel
 from aehrl_core.config.hierarchy import HierarchyConfig, OptionConfig, load_hierarchy
 from aehrl_core.config.loader import parse_text
 from aehrl_core.errors import ConfigError
-from helpers import ROOT, assert_one_line_error, run_cli
+from helpers import ROOT, assert_one_line_error, run_cli, validate_reports_each
 
 ZOO = sorted((ROOT / "hierarchies").glob("*.yaml"))
 EXAMPLE = ROOT / "hierarchies" / "examples" / "aehrl4_all_predecessors.yaml"
@@ -182,17 +182,7 @@ def test_the_cli_reports_a_broken_file_in_one_line_at_its_position(name, monkeyp
 
 def test_the_cli_reports_every_broken_file_in_its_own_line():
     """The installed command, one process: each bad file is one line on stderr, the others still run."""
-    names = sorted(CASES)
-    files = [f"tests/data/hierarchies/{n}" for n in names] + ["hierarchies/aehrl4.yaml"]
-    proc = run_cli("validate", *files, cwd=ROOT)
-    assert proc.returncode == 2
-    assert "Traceback" not in proc.stderr
-    lines = proc.stderr.splitlines()
-    assert len(lines) == len(names)
-    for name, got in zip(names, lines):
-        line, column, key, fragments = CASES[name]
-        assert got.startswith(f"aehrl validate: tests/data/hierarchies/{name}:{line}:{column} {key}: "), got
-        assert all(f in got for f in fragments), got
+    proc = validate_reports_each("tests/data/hierarchies", CASES, "hierarchies/aehrl4.yaml")
     assert proc.stdout == "ok  hierarchies/aehrl4.yaml  (hierarchy)\n"
 
 

@@ -8,7 +8,7 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.errors import ConfigError
-from helpers import ROOT, run_cli
+from helpers import ROOT, validate_reports_each
 
 BROKEN = ROOT / "tests" / "data" / "scenarios"
 
@@ -42,15 +42,7 @@ def test_a_broken_range_raises_a_positioned_config_error(name):
 
 
 def test_the_cli_reports_every_broken_file_in_its_own_line():
-    names = sorted(CASES)
-    proc = run_cli("validate", *[f"tests/data/scenarios/{n}" for n in names], "scenarios/setting_mix.yaml", cwd=ROOT)
-    assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    lines = proc.stderr.splitlines()
-    assert len(lines) == len(names)
-    for name, got in zip(names, lines):
-        line, column, key, fragments = CASES[name]
-        assert got.startswith(f"aehrl validate: tests/data/scenarios/{name}:{line}:{column} {key}: "), got
-        assert all(f in got for f in fragments), got
+    proc = validate_reports_each("tests/data/scenarios", CASES, "scenarios/setting_mix.yaml")
     assert proc.stdout.startswith("ok  scenarios/setting_mix.yaml")
 
 
