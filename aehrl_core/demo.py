@@ -109,14 +109,14 @@ def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: 
     if not path.is_file():
         return False
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(source or spec.partition("@")[0], int(spec.partition("@")[2] or 0) or None)
-              for spec, source in zip(specs, sources or [None] * len(specs))]
+    wanted = [(source or given.partition("@")[0], int(given.partition("@")[2] or 0) or None)
+              for given, source in zip(specs, sources or [None] * len(specs))]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
             [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
         return False
     written = path.stat().st_mtime_ns
-    if any((Path(spec) / ck.WEIGHTS).stat().st_mtime_ns > written for spec in specs
-           if (Path(spec) / ck.WEIGHTS).is_file()):
+    if any((Path(given) / ck.WEIGHTS).stat().st_mtime_ns > written for given in specs
+           if (Path(given) / ck.WEIGHTS).is_file()):
         return False
     runs = tracker.search_runs(f"tags.`{TAG_EVALUATION_ID}` = '{report.get('evaluation_id')}'")
     return sorted(r.data.tags.get(TAG_MODEL, "") for r in runs if r.info.status == "FINISHED") == \

@@ -95,19 +95,19 @@ def planner(registry: Registry[Any], name: str) -> Planner:
     return Planner(name, plugin, folder)
 
 
-def is_bare_name(spec: str) -> bool:
-    """Whether ``spec`` could name a planner: no folder separator and no ``.pt`` suffix."""
-    return not any(sep and sep in spec for sep in ("/", os.sep, os.altsep)) and not spec.endswith(".pt")
+def is_bare_name(given: str) -> bool:
+    """Whether ``given`` could name a planner: no folder separator and no ``.pt`` suffix."""
+    return not any(sep and sep in given for sep in ("/", os.sep, os.altsep)) and not given.endswith(".pt")
 
 
-def planner_folder(spec: str | os.PathLike, registry: Registry[Any]) -> Path | None:
-    """The folder of the planner ``spec`` names, or None where ``spec`` is to be loaded as a path.
+def planner_folder(given: str | os.PathLike, registry: Registry[Any]) -> Path | None:
+    """The folder of the planner ``given`` names, or None where ``given`` is to be loaded as a path.
 
-    A checkpoint on disk wins (``spec/model.yaml``, or a path with a separator or ``.pt``); then a registered
+    A checkpoint on disk wins (``given/model.yaml``, or a path with a separator or ``.pt``); then a registered
     planner. A bare name that is neither, and no file or folder either, raises :class:`CheckpointError` with the
     nearest planner; an existing path that is no checkpoint is left to the checkpoint's own error.
     """
-    text = os.fspath(spec)
+    text = os.fspath(given)
     path = Path(text)
     if not text or (path / META).is_file() or not is_bare_name(text):
         return None

@@ -53,8 +53,8 @@ def sweep(tmp_path_factory, one_torch_thread):
     cell = root / "cells" / CELL
     ae.train_model(load_hierarchy(WP_SMALL), "setting_a", iterations=1, seed=0, out=cell / "model", tracking=False,
                    overrides=TINY, progress=False)
-    for spec, folder in ((str(cell / "model"), cell), ("greedy", root / "cells" / "greedy")):
-        evaluate([spec], "setting_a", episodes=2, out=folder / "evaluation.json", workers=0, tracking=False,
+    for contender, folder in ((str(cell / "model"), cell), ("greedy", root / "cells" / "greedy")):
+        evaluate([contender], "setting_a", episodes=2, out=folder / "evaluation.json", workers=0, tracking=False,
                  progress=False)
     return root
 

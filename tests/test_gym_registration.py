@@ -22,9 +22,9 @@ def test_make_works_after_import_aehrl_core_and_imports_no_torch():
                    "env = gymnasium.make('aehrl/Surveillance-v0')\n"
                    "obs, info = env.reset(seed=0)\n"
                    "assert 'action_mask' in info\n"
-                   "print(env.spec.id, 'aehrl/SurveillanceHierarchical-v0' in gymnasium.registry)")
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.split() == ["aehrl/Surveillance-v0", "True"]
+                   "print(env.unwrapped, 'aehrl/SurveillanceHierarchical-v0' in gymnasium.registry)")
+    assert proc.returncode == 0, proc.stderr  # an env prints as <Class<its registered id>>
+    assert proc.stdout.split() == ["<SurveillanceEnv<aehrl/Surveillance-v0>>", "True"]
 
 
 def test_make_with_the_module_prefix_imports_aehrl_core_first():
@@ -32,9 +32,9 @@ def test_make_with_the_module_prefix_imports_aehrl_core_first():
                    "assert 'aehrl_core' not in sys.modules\n"
                    "env = gymnasium.make('aehrl_core:aehrl/Surveillance-v0')\n"
                    "env.reset(seed=1)\n"
-                   "print(env.spec.id)")
+                   "print(env.unwrapped)")
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == "aehrl/Surveillance-v0"
+    assert proc.stdout.strip() == "<SurveillanceEnv<aehrl/Surveillance-v0>>"
 
 
 def test_a_broken_plugin_does_not_break_the_import(tmp_path):

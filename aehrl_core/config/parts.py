@@ -1,6 +1,6 @@
 """``{type: NAME, ...params}`` specs: a registry key plus that part's own validated parameters.
 
-A part registered in a registry may carry a pydantic ``Config`` class; the spec's other keys
+A part registered in a registry may carry a pydantic ``Config`` class; the declared's other keys
 are validated against it, and errors point at ``<where>.<param>`` in the source file.
 """
 
@@ -25,19 +25,19 @@ class PartSpec(BaseModel):
         return dict(self.model_extra or {})
 
 
-def resolve(spec: PartSpec, registry: Registry[Any], where: tuple[str | int, ...]) -> tuple[Any, BaseModel | None]:
+def resolve(declared: PartSpec, registry: Registry[Any], where: tuple[str | int, ...]) -> tuple[Any, BaseModel | None]:
     """``(part, validated params)``; raises :class:`LocatedValueError` at ``where`` on a bad type or param."""
     try:
-        part = registry.get(spec.type)
+        part = registry.get(declared.type)
     except RegistryError as exc:
         raise LocatedValueError(where + ("type",), str(exc)) from None
     config_cls = getattr(part, "Config", None)
     if config_cls is None:
-        if spec.params:
-            raise LocatedValueError(where + (next(iter(spec.params)),), f"'{spec.type}' takes no parameters")
+        if declared.params:
+            raise LocatedValueError(where + (next(iter(declared.params)),), f"'{declared.type}' takes no parameters")
         return part, None
     try:
-        return part, config_cls.model_validate(spec.params)
+        return part, config_cls.model_validate(declared.params)
     except ValidationError as exc:
         errors = exc.errors()
         err = errors[0]
@@ -47,7 +47,7 @@ def resolve(spec: PartSpec, registry: Registry[Any], where: tuple[str | int, ...
         if isinstance(inner, LocatedValueError):  # a cross-field rule of the part's Config names its key
             raise LocatedValueError(where + loc + inner.loc, str(inner) + more) from None
         if err["type"] == "extra_forbidden":
-            msg = f"unknown parameter of '{spec.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
+            msg = f"unknown parameter of '{declared.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
         else:
             msg = err["msg"].removeprefix("Value error, ") + (
                 f" (got {err['input']!r})" if not isinstance(err.get("input"), (dict, list)) else "")

@@ -58,17 +58,17 @@ def rebuild_scenario(saved: Mapping[str, Any], plugins: Plugins) -> Scenario:
     return cls.from_config(cls.Config.model_validate(saved), plugins)
 
 
-def load_scenario(spec: ScenarioLike = None, *, plugins: Plugins | None = None) -> Scenario:
+def load_scenario(given: ScenarioLike = None, *, plugins: Plugins | None = None) -> Scenario:
     """A configured scenario object from a file, a name, a config, or the default (``None``)."""
     plugins = plugins or default_plugins()
-    if isinstance(spec, Scenario):
-        return spec
-    if spec is None:
+    if isinstance(given, Scenario):
+        return given
+    if given is None:
         cls = plugins.scenarios.get(DEFAULT_SCENARIO_TYPE)
         config = cls.Config()
-    elif isinstance(spec, ScenarioConfig):
-        cls, config = plugins.scenarios.get(spec.type), spec
+    elif isinstance(given, ScenarioConfig):
+        cls, config = plugins.scenarios.get(given.type), given
     else:
-        config = load_scenario_config(scenario_path(spec), plugins)
+        config = load_scenario_config(scenario_path(given), plugins)
         cls = plugins.scenarios.get(config.type)
     return cls.from_config(config, plugins)

@@ -123,8 +123,8 @@ class SweepConfig(StrictModel):
             raise LocatedValueError(("trainer", "iterations"), "set iterations at the top level or per hierarchy")
         if plugins is None:
             return self
-        for n, spec in enumerate(self.evaluation.baselines):
-            name, _, budget = spec.partition("@")
+        for n, listed in enumerate(self.evaluation.baselines):
+            name, _, budget = listed.partition("@")
             if problem := plugins.baselines.problem(name):
                 raise LocatedValueError(("evaluation", "baselines", n), problem)
             if budget and not budget.isdigit():
@@ -281,7 +281,7 @@ def plan_cells(config: SweepConfig, *, base: Path, out: Path, plugins=None, read
                                   hierarchy_text=text, seed=seed, iterations=entry.iterations or config.iterations,
                                   trainer_type=config.trainer_type, trainer=config.trainer_params,
                                   **_init(config, model, seed, read=read_init), **common))
-        for spec in config.evaluation.baselines:
-            cell_id = f"{spec}-{scenario.name}"
-            cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), baseline=spec, **common))
+        for listed in config.evaluation.baselines:
+            cell_id = f"{listed}-{scenario.name}"
+            cells.append(Cell(cell_id, out=str(Path(out) / "cells" / cell_id), baseline=listed, **common))
     return cells

@@ -94,11 +94,11 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
 
     out: list[Contender] = []
     given: dict[str, int] = {}
-    for n, spec in enumerate(specs, 1):
-        if (first := given.setdefault(os.path.normpath(spec), n)) != n:
-            raise AehrlError(f"'{spec}' is listed twice (contenders {first} and {n}): each contender is evaluated once")
-        named = parse_contender(spec) if "+" in Path(spec).name else None
-        run = named.run if named else spec
+    for n, entry in enumerate(specs, 1):
+        if (first := given.setdefault(os.path.normpath(entry), n)) != n:
+            raise AehrlError(f"'{entry}' is listed twice (contenders {first} and {n}): each contender is evaluated once")
+        named = parse_contender(entry) if "+" in Path(entry).name else None
+        run = named.run if named else entry
         # a shipped planner's name, unless a checkpoint on disk has it
         shipped = planner_folder(run, plugins.planners) if run in plugins.planners else None
         path = shipped or Path(run)
@@ -108,7 +108,7 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
             run_id = None if shipped else (meta.get("tracking") or {}).get("run_id")
             model = meta["model"] + ("-shipped" if shipped else "")  # beside a model trained here of that name
             if named is not None:
-                suffix = spec[len(named.run):]
+                suffix = entry[len(named.run):]
                 out.append(Contender(model + suffix, "learned", str(path), samples=named.samples,
                                      train_run_id=run_id, setting=meta.get("setting"), augment=named.augment,
                                      polish=named.polish, passes=named.passes, best=named.best,
@@ -121,19 +121,19 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
                                      train_run_id=run_id, setting=meta.get("setting")))
             continue
         if named is not None and is_bare_name(named.run):  # settings follow a checkpoint or a planner, no baseline
-            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a shipped planner: "
+            raise AehrlError(f"'{entry}' is neither a checkpoint directory nor a shipped planner: "
                              f"{plugins.planners.problem(named.run)}")
-        name, _, budget = spec.partition("@")
+        name, _, budget = entry.partition("@")
         if problem := plugins.baselines.problem(name):
-            hint = "" if path.suffix or "/" not in spec else f" ({spec} is not a checkpoint directory)"
+            hint = "" if path.suffix or "/" not in entry else f" ({entry} is not a checkpoint directory)"
             if is_bare_name(name) and (planners := plugins.planners.names()):
                 baselines = plugins.baselines.names()
                 problem = (f"unknown planner or baseline '{name}'{nearest(name, planners + baselines)} "
                            f"(planners: {', '.join(sorted(planners))}; baselines: {', '.join(sorted(baselines))})")
-            raise AehrlError(f"'{spec}' is neither a checkpoint directory nor a baseline nor a shipped planner: "
+            raise AehrlError(f"'{entry}' is neither a checkpoint directory nor a baseline nor a shipped planner: "
                              f"{problem}{hint}")
         if budget and (not budget.isdigit() or int(budget) < 1):
-            raise AehrlError(f"'{spec}': the budget after @ must be a whole number of simulator calls, at least 1")
+            raise AehrlError(f"'{entry}': the budget after @ must be a whole number of simulator calls, at least 1")
         label = LABELS.get(name, name) + (f"@{budget}" if budget else "")
         out.append(Contender(label, "baseline", name, budget=int(budget) if budget else None))
     seen: dict[str, int] = {}

@@ -32,10 +32,10 @@ def run_cell(cell: Cell, tracking_uri: str, sweep_name: str) -> dict[str, Any]:
     out.mkdir(parents=True, exist_ok=True)
     tags = {TAG_SWEEP: sweep_name, TAG_CELL: cell.id}
     train_run_id = _train_cell(cell, scenario, tracking_uri, tags, plugins) if cell.kind == "train" else None
-    spec = str(out / "model") if cell.kind == "train" else cell.baseline
+    contender = str(out / "model") if cell.kind == "train" else cell.baseline
     path = out / REPORT
-    report = _finished_report(path, cell, spec) or evaluate(
-        [spec], scenario, episodes=cell.episodes, seed=cell.eval_seed, out=path, workers=0, tracking=False,
+    report = _finished_report(path, cell, contender) or evaluate(
+        [contender], scenario, episodes=cell.episodes, seed=cell.eval_seed, out=path, workers=0, tracking=False,
         progress=False)
     report.pop("path", None)
     ids = log_evaluation(report, path, scenario, tracking_uri, pictures=cell.pictures)
@@ -96,7 +96,7 @@ def _discard(model: Path, out: Path, tracking_uri: str) -> None:
     shutil.rmtree(out / f"{REPORT}.parts", ignore_errors=True)
 
 
-def _finished_report(path: Path, cell: Cell, spec: str) -> dict[str, Any] | None:
+def _finished_report(path: Path, cell: Cell, contender: str) -> dict[str, Any] | None:
     """An earlier attempt's complete report of this cell (it was stopped while logging), else None."""
     if not path.is_file() or path.with_name(path.name + ".parts").exists():
         return None
@@ -106,5 +106,5 @@ def _finished_report(path: Path, cell: Cell, spec: str) -> dict[str, Any] | None
         return None
     same = (report.get("format") == FORMAT and report.get("episodes") == cell.episodes
             and report.get("seed") == cell.eval_seed and len(report.get("contenders", [])) == 1
-            and report["contenders"][0]["source"] == spec)
+            and report["contenders"][0]["source"] == contender)
     return report if same else None

@@ -200,9 +200,9 @@ def test_in_memory_documents_are_positioned_too(plugins):
 # -- the published JSON Schema -----------------------------------------------------------------
 
 def make_schema():
-    spec = importlib.util.spec_from_file_location("make_schema", DOCS / "make_schema.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    found = importlib.util.spec_from_file_location("make_schema", DOCS / "make_schema.py")
+    module = importlib.util.module_from_spec(found)
+    found.loader.exec_module(module)
     return module
 
 

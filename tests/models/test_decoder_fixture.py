@@ -20,9 +20,9 @@ FIXTURE = json.loads((DATA / "decoder_fixture.json").read_text())
 
 
 def _maker():
-    spec = importlib.util.spec_from_file_location("make_decoder_fixture", DATA / "make_decoder_fixture.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    found = importlib.util.spec_from_file_location("make_decoder_fixture", DATA / "make_decoder_fixture.py")
+    module = importlib.util.module_from_spec(found)
+    found.loader.exec_module(module)
     return module
 
 

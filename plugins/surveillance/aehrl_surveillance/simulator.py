@@ -4,7 +4,7 @@ Humans are FIFO single servers. Because a queue is served strictly in request or
 (time, then robot index, then position in that robot's route), processing every request in
 that global order gives each one its start ``max(request time, human free)`` directly (a
 Lindley recursion per human) -- no event list of completions is needed, and the result is
-the spec's event semantics exactly: every request of an instant is queued before anyone picks.
+docs/model.md's event semantics exactly: every request of an instant is queued before anyone picks.
 
 Leg durations come in precomputed per robot (kinematic: distance / speed; the physics
 fidelity measures them in a pymunk world), so one event loop serves both fidelities.
