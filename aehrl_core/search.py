@@ -7,8 +7,9 @@ of the reference's plan and the policy's own (one pass), asks the policy for its
 and walks the single changes in the order the policy ranks them, each one simulated and kept when it scores
 more, until ``calls`` simulations are spent. When a proposal's changes are all tried (or after ``refresh`` kept
 changes, where ``refresh`` is set) the improved plan is read again as the reference and the walk goes on from its
-new proposal; a proposal whose every change has been tried without gain ends the walk, and what is left of the budget goes to the scenario's own local search from the best plan
-(``local_search`` with ``start_plans``), so the result is never worse than the plan the walk began from.
+new proposal; a proposal whose every change has been tried without gain ends the walk, and what is left of the
+budget goes to the scenario's own local search from the best plan (``local_search`` with ``start_plans``), so the
+result is never worse than the plan the walk began from.
 
 The walk's order is *layered*: first each (POI, field)'s best change by margin, ranked over all of them, then each
 one's second best, and so on; the policy's top changes would otherwise crowd onto a few POIs.
@@ -19,7 +20,6 @@ local search. docs/training.md, "Search that the policy guides", has what it mea
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -86,9 +86,7 @@ def walk(score: Callable[[Choice], float], propose: Callable[[Choice], Proposal]
         for name, t, v in moves:
             if left == 0:
                 break
-            old = cur[name][t]
-            if old == v:
-                continue
+            old = cur[name][t]  # never v: a proposal's moves are distinct and leave out the plan's own choices
             cur[name][t] = v
             s = score(cur)
             left -= 1
@@ -106,20 +104,8 @@ def walk(score: Callable[[Choice], float], propose: Callable[[Choice], Proposal]
     return cur, best, trace
 
 
-def best_start(score: Callable[[Choice], float], candidates: list[tuple[Choice, float | None]]) -> tuple[Choice, float]:
-    """The best of ``(plan, its score or None)`` pairs, scoring those without one (ties: the first)."""
-    best, best_score = None, -math.inf
-    for choice, s in candidates:
-        s = score(choice) if s is None else s
-        if s > best_score:
-            best, best_score = choice, s
-    assert best is not None
-    return best, best_score
-
-
 def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int = 0, layered: bool = True,
-           anneal: bool = True, order: str = "policy", start: str = "best", walk_share: float = 1.0
-           ) -> tuple[Choice, SearchTrace]:
+           anneal: bool = True, order: str = "policy", start: str = "best") -> tuple[Choice, SearchTrace]:
     """A whole-plan ``policy`` (:class:`~aehrl_core.models.hierarchy.HierarchicalPolicy` that ``proposes``) guiding
     ``calls`` simulations on ``context``: the module's search. Returns the best plan (index arrays) and its trace.
 
@@ -153,14 +139,13 @@ def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int
     read = margins(reference)  # the policy's reading of the reference: its one-pass plan and first proposal
     first = read if order == "policy" else {name: rng.random(read[name].shape) for name in fields}
     begin, begin_score = reference.choice, reference.score
-    if start == "best":
+    if start == "best":  # the one-pass plan where it scores more (ties: the reference's)
         one_pass = {name: read[name].argmax(-1) for name in fields}
-        begin, begin_score = best_start(score, [(reference.choice, reference.score), (one_pass, None)])
         left -= 1
-    walked = left if not anneal else min(left, math.ceil(walk_share * calls))
-    choice, best, trace = walk(score, propose, begin, begin_score, fields, walked, first=first, refresh=refresh,
+        if (one_pass_score := score(one_pass)) > begin_score:
+            begin, begin_score = one_pass, one_pass_score
+    choice, best, trace = walk(score, propose, begin, begin_score, fields, left, first=first, refresh=refresh,
                                layered=layered)
-    trace.start = begin_score
     left -= trace.walked
     if anneal and left > 0:
         search = scenario.plugins.baselines.get("local_search")

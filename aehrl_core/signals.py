@@ -20,8 +20,10 @@ from __future__ import annotations
 import os
 import signal
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from typing import Any
+
 
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C or SIGTERM stopped the work, its finished part saved; ``resume`` is the command line that goes on
@@ -75,6 +77,19 @@ def interrupt_on_sigterm():
 
 
 @contextmanager
+def _recorded(record: Callable[[int], Any]) -> Iterator[dict[int, Any]]:
+    """Within the block SIGINT and SIGTERM call ``record(signum)`` and raise nothing; yields the handlers they had
+    before it, which are back after it. Main thread only (the callers check :func:`_can_handle`)."""
+    previous = {sig: signal.signal(sig, lambda signum, frame: record(signum))  # noqa: ARG005
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield previous
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextmanager
 def deferred_interrupts() -> Iterator[None]:
     """Run the block to its end whatever SIGINT or SIGTERM arrives; then raise :class:`KeyboardInterrupt` if
     one did (and the handler before the block would have been called: an ignored signal stays ignored).
@@ -86,15 +101,12 @@ def deferred_interrupts() -> Iterator[None]:
         yield
         return
     seen: list[int] = []
-    previous = {sig: signal.signal(sig, lambda signum, frame: seen.append(signum))  # noqa: ARG005
-                for sig in (signal.SIGINT, signal.SIGTERM)}
     _deferring = True
     try:
-        yield
+        with _recorded(seen.append) as previous:
+            yield
     finally:
         _deferring = False
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
     for sig in seen:
         handler = previous[sig]
         if handler not in (signal.SIG_IGN, None):
@@ -112,10 +124,5 @@ def stop_requests() -> Iterator[threading.Event]:
     if not _can_handle():
         yield stop
         return
-    previous = {sig: signal.signal(sig, lambda signum, frame: stop.set())  # noqa: ARG005
-                for sig in (signal.SIGINT, signal.SIGTERM)}
-    try:
+    with _recorded(lambda signum: stop.set()):  # noqa: ARG005
         yield stop
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
