@@ -230,8 +230,9 @@ def _evaluation_id(out: Path) -> str:
     path = _parts_folder(out) / ID_FILE
     if path.is_file() and (text := path.read_text(encoding="utf-8").strip()):
         return text
-    atomic_write(path, lambda tmp: Path(tmp).write_text(uuid.uuid4().hex + "\n", encoding="utf-8"))
-    return path.read_text(encoding="utf-8").strip()
+    made = uuid.uuid4().hex
+    atomic_write(path, lambda tmp: Path(tmp).write_text(made + "\n", encoding="utf-8"))
+    return made
 
 
 class _BaselinePool:
