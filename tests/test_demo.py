@@ -89,7 +89,9 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
     assert stopped.returncode == 130, stopped.stdout + stopped.stderr
     assert "interrupted; run it again to resume" in stopped.stderr
     assert not (out / "comparison-setting_a").exists()
-    finished = _part_rows(out)
+    # what was finished when the signal came: an evaluation's parts, and the reports of any that ended before it
+    # (on 2 contexts one can end, and log, between the first context written and the signal reaching its job)
+    finished = _part_rows(out) | _report_rows(out)
     assert finished
 
     assert demo.main(SMALL) == 0
