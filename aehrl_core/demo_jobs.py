@@ -5,7 +5,9 @@ The workers live for the whole demo (torch, MLflow and the store take 10-15 s to
 machine: paid once per worker, not once per job). Ctrl-C: the terminal sends SIGINT to every process of the
 demo, and the demo forwards it to its workers (``kill -INT`` reaches only the demo); a job takes the first,
 saves its last finished iteration or context, and ignores the rest, so a second signal never interrupts
-that save. An idle worker ignores SIGINT: the demo shuts the pool down.
+that save (one that Python dropped in a finaliser is raised at the job's next iteration or context:
+:func:`~aehrl_core.signals.raise_dropped_interrupt`). An idle worker ignores SIGINT: the demo shuts the pool
+down.
 """
 
 from __future__ import annotations
@@ -19,6 +21,8 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+from aehrl_core.signals import interrupted, keyboard_interrupts
 
 #: what a job may do: ("train", keyword arguments of ``train_model``), ("evaluate", those of ``evaluate``)
 Step = tuple[str, dict[str, Any]]
@@ -36,27 +40,6 @@ def start_worker() -> None:
     """The pool's initializer: one core (torch on one thread, set before torch loads), SIGINT ignored while idle."""
     os.environ["OMP_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = "1"
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-_signals: list[int] = []  #: the SIGINTs this job has received
-
-
-def _first_interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
-    """The terminal's Ctrl-C and the demo's forwarded one: the first raises, those after it are only counted (a
-    second must not interrupt the save the first began)."""
-    _signals.append(signum)
-    if len(_signals) == 1:
-        raise KeyboardInterrupt
-
-
-@contextmanager
-def _interruptible() -> Iterator[None]:
-    _signals.clear()
-    signal.signal(signal.SIGINT, _first_interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 @contextmanager
@@ -89,19 +72,17 @@ def run(steps: list[Step], log: str) -> Outcome:
 
     torch.set_num_threads(1)
     outcome = Outcome()
-    with _logged(Path(log)):
+    with _logged(Path(log)), keyboard_interrupts(once=True):
         try:
-            with _interruptible():
-                for what, kwargs in steps:
-                    t0 = time.perf_counter()
-                    if what == "train":
-                        ae.train_model(**kwargs)
-                    else:
-                        evaluate(**kwargs)
-                    outcome.times[what] = time.perf_counter() - t0
+            for what, kwargs in steps:
+                t0 = time.perf_counter()
+                if what == "train":
+                    ae.train_model(**kwargs)
+                else:
+                    evaluate(**kwargs)
+                outcome.times[what] = time.perf_counter() - t0
         except KeyboardInterrupt:
             outcome.interrupted = True
-    # a KeyboardInterrupt raised inside a finaliser is printed and dropped by Python, and the job goes on to its
-    # end: the signal still stops the demo
-    outcome.interrupted = outcome.interrupted or bool(_signals)
+        # a KeyboardInterrupt Python dropped (raised in a finaliser) after the job's last step: it still stops the demo
+        outcome.interrupted = outcome.interrupted or interrupted()
     return outcome

@@ -10,6 +10,11 @@
 - :func:`deferred_interrupts`: a few steps that must happen together (start an MLflow run and record its id,
   end a run and mark it finished, remove an evaluation's parts) are not cut in the middle: Ctrl-C or
   SIGTERM during the block is remembered and raised as :class:`KeyboardInterrupt` once the block is done.
+- :func:`raise_dropped_interrupt`: a loop's step boundary. Python prints and drops a :class:`KeyboardInterrupt`
+  raised while a finaliser (``__del__``, a weakref callback) runs, and a library may catch one; the work would
+  go on as if Ctrl-C had not been pressed. The handlers above remember that they raised, and the loops of
+  ``aehrl train``, ``evaluate``, ``generate`` and ``sweep`` call this between their steps, where it raises
+  the interrupt again.
 
 Only the main thread may set a handler (CPython's rule), and only POSIX has SIGTERM to catch: elsewhere the
 blocks run as they are.
@@ -41,10 +46,33 @@ def interrupted_message(exc: BaseException) -> str:
 
 
 _deferring = False  #: a deferred block is open in this process (the main thread's; nested blocks join it)
+_blocks = 0  #: open blocks of :func:`keyboard_interrupts` and :func:`interrupt_on_sigterm` (the main thread's)
+_raised = False  #: their handler raised within the outermost open block
 
 
 def _interrupt(signum, frame) -> None:  # noqa: ARG001 -- signal handler signature
+    global _raised
+    _raised = True
     raise KeyboardInterrupt
+
+
+def _interrupt_once(signum, frame) -> None:
+    """The block's first signal raises; those after it do nothing (they must not cut the save the first began)."""
+    if not _raised:
+        _interrupt(signum, frame)
+
+
+def interrupted() -> bool:
+    """Whether Ctrl-C or SIGTERM raised within the open blocks (dropped or not)."""
+    return _raised
+
+
+def raise_dropped_interrupt() -> None:
+    """Raise :class:`KeyboardInterrupt` again where Ctrl-C or SIGTERM raised one within the open blocks and the
+    work went on (dropped in a finaliser, or caught inside a library). Call it only between a loop's steps:
+    an interrupt that propagates never reaches the next step."""
+    if _raised:
+        raise KeyboardInterrupt
 
 
 def _can_handle() -> bool:
@@ -52,28 +80,35 @@ def _can_handle() -> bool:
 
 
 @contextmanager
-def _handled(sig: int, handler) -> Iterator[None]:
-    """``handler`` for ``sig`` within the block, the previous one back after it."""
+def _raising(sig: int, handler=_interrupt) -> Iterator[None]:
+    """``sig`` raises :class:`KeyboardInterrupt` within the block (remembered for :func:`raise_dropped_interrupt`
+    until the outermost such block ends); the previous handler is back after it."""
+    global _blocks, _raised
     if not _can_handle():
         yield
         return
     previous = signal.signal(sig, handler)
+    _blocks += 1
     try:
         yield
     finally:
         signal.signal(sig, previous)
+        _blocks -= 1
+        if not _blocks:
+            _raised = False
 
 
-def keyboard_interrupts():
+def keyboard_interrupts(*, once: bool = False):
     """Within the block SIGINT raises :class:`KeyboardInterrupt`, even in a process that was started with SIGINT
     ignored (a shell's background job, some CI runners: Python then never installs its own handler, and a
-    ``kill -INT`` would be lost); the previous handler is back after it."""
-    return _handled(signal.SIGINT, signal.default_int_handler)
+    ``kill -INT`` would be lost); the previous handler is back after it. ``once``: only the block's first
+    SIGINT raises (a job that saves its work on the first must not be cut by a second)."""
+    return _raising(signal.SIGINT, _interrupt_once if once else _interrupt)
 
 
 def interrupt_on_sigterm():
     """Within the block SIGTERM raises :class:`KeyboardInterrupt`; the previous handler is back after it."""
-    return _handled(signal.SIGTERM, _interrupt)
+    return _raising(signal.SIGTERM)
 
 
 @contextmanager

@@ -18,6 +18,7 @@ import pytest
 import aehrl_core as ae
 from aehrl_core import demo
 from aehrl_core.evaluate.runner import evaluate
+from aehrl_core.signals import keyboard_interrupts
 from aehrl_core.tracking import Tracker
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train import run as train_run
@@ -37,15 +38,28 @@ def _ctrl_c_raises():
     signal.signal(signal.SIGINT, previous)
 
 
-def ctrl_c_at(monkeypatch, owner, name: str, call: int = 1) -> list[int]:
-    """Patch ``owner.name`` so that its ``call``-th call gets Ctrl-C as it begins; returns the calls seen."""
+class _CtrlCInItsFinaliser:
+    """Ctrl-C while this object's finaliser runs: Python prints the KeyboardInterrupt raised there and drops it."""
+
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs between these steps, inside the finaliser
+            pass
+
+
+def ctrl_c_at(monkeypatch, owner, name: str, call: int = 1, dropped: bool = False) -> list[int]:
+    """Patch ``owner.name`` so that its ``call``-th call gets Ctrl-C as it begins (``dropped``: while a finaliser
+    runs, where Python drops the KeyboardInterrupt and the call goes on); returns the calls seen."""
     original = getattr(owner, name)
     calls: list[int] = []
 
     def patched(*args, **kwargs):
         calls.append(len(calls) + 1)
         if len(calls) == call:
-            os.kill(os.getpid(), signal.SIGINT)
+            if dropped:
+                _CtrlCInItsFinaliser()  # made and collected at once
+            else:
+                os.kill(os.getpid(), signal.SIGINT)
         return original(*args, **kwargs)
 
     monkeypatch.setattr(owner, name, patched)
@@ -133,6 +147,49 @@ def test_an_evaluation_stopped_at_any_moment_resumes_to_one_finished_run_per_con
         if r.data.tags["aehrl.model"] in before:
             assert r.info.run_id == before[r.data.tags["aehrl.model"]].run_id  # kept or resumed, not made again
     assert not out.with_name(out.name + ".parts").exists()
+
+
+@pytest.mark.slow(seconds=8)
+def test_a_ctrl_c_dropped_in_a_finaliser_stops_a_training_at_its_next_iteration(tmp_path, monkeypatch, mlflow_store,
+                                                                               one_torch_thread):
+    uri, out = mlflow_store(), tmp_path / "run"
+    calls = ctrl_c_at(monkeypatch, train_run, "_iterate", dropped=True)
+    with pytest.raises(KeyboardInterrupt) as stopped, keyboard_interrupts():  # as every aehrl command runs
+        _train(out, uri)
+    assert calls == [1]  # the iteration it came in ran to its end, and the next one never began
+    assert stopped.value.resume == f"aehrl train --resume {out}"
+    assert int(ck.load_tensors(out / ck.STATE)["trainer"]["iteration"]) == 1
+    monkeypatch.undo()
+    _resume(out, uri)
+    _finished_run(uri, out)
+
+
+@pytest.mark.slow(seconds=4)
+def test_a_ctrl_c_dropped_in_a_finaliser_stops_an_evaluation_at_its_next_context(tmp_path, monkeypatch, mlflow_store):
+    from aehrl_core.evaluate import runner
+
+    uri, out = mlflow_store(), tmp_path / "eval.json"
+    calls = ctrl_c_at(monkeypatch, runner, "_run_baseline", dropped=True)
+    args = {"episodes": 3, "seed": 3, "out": out, "workers": 0, "tracking_uri": uri, "progress": False}
+    with pytest.raises(KeyboardInterrupt), keyboard_interrupts():
+        evaluate(["greedy"], "setting_a", **args)
+    assert calls == [1] and not out.exists()
+    (parts,) = out.with_name(out.name + ".parts").glob("*.jsonl")
+    (first,) = [json.loads(line) for line in parts.read_text().splitlines()]
+    assert first["index"] == 0  # the context it came in was finished and kept; the next one never began
+    monkeypatch.undo()
+    report = evaluate(["greedy"], "setting_a", **args)
+    assert report["contenders"][0]["per_context"]["seconds"][0] == first["seconds"]  # read back, not planned again
+
+
+def test_a_ctrl_c_dropped_in_a_finaliser_stops_aehrl_generate_at_its_next_context(tmp_path, monkeypatch, capsys):
+    from aehrl_core.cli import main
+
+    calls = ctrl_c_at(monkeypatch, ae, "dump_data", dropped=True)
+    out = tmp_path / "contexts"
+    assert main(["generate", "setting_a", "--seed", "0", "--count", "5", "--out", str(out), "--quiet"]) == 130
+    assert capsys.readouterr().err.strip() == "aehrl generate: interrupted; run it again to resume"
+    assert calls == [1] and sorted(p.name for p in out.iterdir()) == ["000.context.json"]
 
 
 @pytest.mark.slow(seconds=6)

@@ -55,3 +55,41 @@ def test_a_deferred_block_runs_to_its_end_then_raises_and_stop_requests_only_rec
         assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     finally:
         signal.signal(signal.SIGINT, previous)
+
+
+def test_a_ctrl_c_dropped_in_a_finaliser_is_raised_again_at_the_next_step_and_forgotten_after_the_block():
+    from aehrl_core.signals import keyboard_interrupts, raise_dropped_interrupt
+
+    class CtrlCInItsFinaliser:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):  # the handler runs here: Python prints its KeyboardInterrupt and drops it
+                pass
+
+    with keyboard_interrupts():
+        raise_dropped_interrupt()  # nothing came: nothing raised
+        CtrlCInItsFinaliser()
+        with pytest.raises(KeyboardInterrupt):
+            raise_dropped_interrupt()
+    raise_dropped_interrupt()  # the block is over: nothing left to raise
+    with pytest.raises(KeyboardInterrupt), keyboard_interrupts():
+        os.kill(os.getpid(), signal.SIGINT)  # raised where it came, as always
+    with keyboard_interrupts():
+        raise_dropped_interrupt()  # and not again in a later block
+
+
+def test_keyboard_interrupts_once_raises_on_the_first_ctrl_c_only_and_says_it_came():
+    from aehrl_core.signals import interrupted, keyboard_interrupts
+
+    saved = []
+    with keyboard_interrupts(once=True):
+        assert not interrupted()
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):
+                pass
+        except KeyboardInterrupt:
+            os.kill(os.getpid(), signal.SIGINT)  # a second, while the first one's work is saved
+            saved.append("the save")
+        assert saved == ["the save"] and interrupted()
+    assert not interrupted()

@@ -16,6 +16,7 @@ from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.evaluate.bound import upper_bound
 from aehrl_core.planners import describe, planner
 from aehrl_core.plugins import default_plugins
+from aehrl_core.signals import raise_dropped_interrupt
 from aehrl_core.validate import validate_file
 
 
@@ -110,6 +111,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
         for n, context in enumerate(contexts, args.start):  # drawn and written one at a time
             ae.dump_data(context.model_dump(mode="json"), out / f"{n:0{width}d}.context.json")
             bar.update()
+            raise_dropped_interrupt()
     print(f"wrote {args.count} contexts of {scenario.name} ({args.split}, seed {args.seed}) to {out}")
     return 0
 

@@ -39,7 +39,7 @@ from aehrl_core.evaluate.stats import mean_std
 from aehrl_core.files import atomic_write, dump_data
 from aehrl_core.planners import is_bare_name, planner_folder
 from aehrl_core.plugins import default_plugins, nearest
-from aehrl_core.signals import deferred_interrupts
+from aehrl_core.signals import deferred_interrupts, raise_dropped_interrupt
 
 FORMAT = "aehrl-evaluation/1"
 LABELS = {"random": "RA"}
@@ -316,6 +316,7 @@ def _evaluate_contender(contender: Contender, scenario: Scenario, seed: int, epi
             fh.write(json.dumps({"index": n, **row}) + "\n")
             fh.flush()
             bar.update(1)
+            raise_dropped_interrupt()
     bar.close()
     per_context = {m: [rows[n][m] for n in range(episodes)] for m in METRICS}
     bounds = [rows[n].get("bound") for n in range(episodes)]  # none: no hook, or parts from before it

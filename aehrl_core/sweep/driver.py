@@ -34,7 +34,7 @@ from aehrl_core.config.sweep import Cell, SweepConfig, load_sweep, plan_cells
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate import plots
 from aehrl_core.guard import start_guard, stop_guard, stop_last
-from aehrl_core.signals import interrupt_on_sigterm
+from aehrl_core.signals import interrupt_on_sigterm, raise_dropped_interrupt
 from aehrl_core.sweep.cell import REPORT, run_cell
 from aehrl_core.tracking import (TAG_CELL, TAG_EPISODES, TAG_EVAL_SEED, TAG_KIND, TAG_SWEEP, Tracker, resolve_uri,
                                  start_server, stop_server)
@@ -164,6 +164,7 @@ def _run(ray, config: SweepConfig, todo: list[Cell], total: int, uri: str, out: 
     shown = ""
     try:
         while queue or pending:
+            raise_dropped_interrupt()
             while queue and len(pending) < limit:
                 cell = queue.popleft()
                 options = {"num_cpus": 1, "max_retries": config.retries, "retry_exceptions": True,

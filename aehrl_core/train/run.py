@@ -35,7 +35,7 @@ from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.evaluate.plots import training_curve
 from aehrl_core.models.hierarchy import build_policy
 from aehrl_core.plugins import default_plugins
-from aehrl_core.signals import Interrupted, deferred_interrupts, interrupt_on_sigterm
+from aehrl_core.signals import Interrupted, deferred_interrupts, interrupt_on_sigterm, raise_dropped_interrupt
 from aehrl_core.tracking import TAG_KIND, TAG_MODEL, TAG_OUT, TAG_SEED, TAG_SETTING, Tracker, flatten
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.config import PPOConfig
@@ -221,6 +221,7 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
             # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
             logged = tracker.logged_steps("train/score_mean") if tracker is not None else set()
             while trainer.iterations_done < config.iterations:
+                raise_dropped_interrupt()
                 it = trainer.iterations_done
                 last = _iterate(trainer, config, out, meta, state)
                 state["history"].append({"iteration": it, **last})
