@@ -182,8 +182,10 @@ def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool, stop: threadi
     todo = [job for job in jobs if job.steps]
     if not todo:
         return
-    pool = ProcessPoolExecutor(min(slots, len(todo)), mp_context=multiprocessing.get_context("spawn"),
-                               initializer=demo_jobs.start_worker)
+    spawn = multiprocessing.get_context("spawn")
+    stopping = spawn.Event()  # set once Ctrl-C came: a job the pool had queued already does not start
+    pool = ProcessPoolExecutor(min(slots, len(todo)), mp_context=spawn, initializer=demo_jobs.start_worker,
+                               initargs=(stopping,))
     running: dict[Future, Job] = {}
     try:
         for job in todo:
@@ -195,6 +197,7 @@ def run_jobs(jobs: list[Job], slots: int, logs: Path, quiet: bool, stop: threadi
                 _finished(running[future], future, logs, quiet)
         _stopped(stop)
     except BaseException:
+        stopping.set()
         _stop(pool, running)
         raise
     pool.shutdown()
@@ -217,8 +220,10 @@ def _finished(job: Job, future: Future, logs: Path, quiet: bool) -> None:
 
 
 def _stop(pool: ProcessPoolExecutor, running: dict[Future, Job]) -> None:
-    """Stop each worker once (SIGINT: its job saves its work), wait for the running jobs, then end the pool (kill
-    what still runs after :data:`STOP_WAIT_S`)."""
+    """Stop each worker once (SIGINT: its job saves its work; a job the pool had queued sees the stop event set
+    and does not start), wait for the running jobs, then end the pool: the
+    workers exit on their own, or are killed where a job still runs after :data:`STOP_WAIT_S` (a killed worker
+    leaves its semaphores for Python's resource tracker to warn about)."""
     for future in running:
         future.cancel()
     for worker in multiprocessing.active_children():
@@ -226,9 +231,10 @@ def _stop(pool: ProcessPoolExecutor, running: dict[Future, Job]) -> None:
             os.kill(worker.pid, signal.SIGINT)
         except ProcessLookupError:
             pass
-    wait([f for f in running if not f.cancelled()], timeout=STOP_WAIT_S)
-    for worker in multiprocessing.active_children():
-        worker.kill()
+    _, late = wait([f for f in running if not f.cancelled()], timeout=STOP_WAIT_S)
+    if late:
+        for worker in multiprocessing.active_children():
+            worker.kill()
     pool.shutdown(wait=True, cancel_futures=True)
 
 

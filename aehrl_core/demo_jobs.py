@@ -36,8 +36,14 @@ class Outcome:
     interrupted: bool = False
 
 
-def start_worker() -> None:
-    """The pool's initializer: one core (torch on one thread, set before torch loads), SIGINT ignored while idle."""
+_stopping = None  #: the demo's stop event (a multiprocessing Event), set once Ctrl-C came
+
+
+def start_worker(stopping=None) -> None:
+    """The pool's initializer: one core (torch on one thread, set before torch loads), SIGINT ignored while idle;
+    ``stopping``: the demo's stop event."""
+    global _stopping
+    _stopping = stopping
     os.environ["OMP_NUM_THREADS"] = os.environ["MKL_NUM_THREADS"] = "1"
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -64,7 +70,10 @@ def _logged(log: Path) -> Iterator[None]:
 
 
 def run(steps: list[Step], log: str) -> Outcome:
-    """Run a job's steps in order in this worker; Ctrl-C ends it with ``interrupted`` (its work saved), not an error."""
+    """Run a job's steps in order in this worker; Ctrl-C ends it with ``interrupted`` (its work saved), not an error.
+    A job the pool hands over after the demo was stopped (it had been queued) ends at once, interrupted."""
+    if _stopping is not None and _stopping.is_set():
+        return Outcome(interrupted=True)
     import torch  # defers torch: imported in the worker, after start_worker has set its threads
 
     import aehrl_core as ae  # defers torch: aehrl_core imports it, after the threads are set

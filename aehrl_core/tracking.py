@@ -189,8 +189,9 @@ class Tracker:
         exp = self.client.get_experiment_by_name(experiment)
         if exp is None:
             try:
-                self.experiment_id = self.client.create_experiment(experiment,
-                                                                   tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND})
+                self.experiment_id = self.client.create_experiment(
+                    experiment, artifact_location=artifact_root(self.uri, experiment),
+                    tags={TAG_EXPERIMENT_KIND: EXPERIMENT_KIND})
             except Exception:  # noqa: BLE001 -- created concurrently by another process
                 self.experiment_id = self.client.get_experiment_by_name(experiment).experiment_id
         else:
@@ -276,6 +277,21 @@ class Tracker:
     def end(self, status: str = "FINISHED") -> None:
         if self.run_id is not None:
             self.client.set_terminated(self.run_id, status=status)
+
+
+def artifact_root(uri: str, experiment: str) -> str | None:
+    """Where a new experiment of an SQLite store keeps its artifacts: ``mlruns/EXPERIMENT`` beside the database
+    file. MLflow's own default is ``mlruns/`` in the working directory of the process that creates the
+    experiment, so a store used from another folder (or a test suite run from the checkout) would leave its
+    artifacts there. None, the store's own default, for a server or another database."""
+    from sqlalchemy.engine import make_url  # defers sqlalchemy, as resolve_uri does
+
+    if uri.startswith(("http:", "https:", "databricks")):
+        return None
+    url = make_url(uri)
+    if url.get_backend_name() != "sqlite" or url.database in (None, "", ":memory:"):
+        return None
+    return str(Path(url.database).expanduser().resolve().parent / "mlruns" / experiment)
 
 
 def free_port(host: str = "127.0.0.1") -> int:

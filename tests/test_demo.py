@@ -199,3 +199,15 @@ def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_
     assert not (out / "runs" / "setting_a").exists() and not list(out.glob("evaluations/setting_a-*"))
     runs = sweep_runs(uri, None, "train") + sweep_runs(uri, None, "evaluation")
     assert {r.data.tags["aehrl.setting"] for r in runs} == {"setting_a_30min"}
+
+
+def test_a_job_the_pool_hands_over_after_ctrl_c_does_not_start(tmp_path, monkeypatch):
+    import multiprocessing
+
+    from aehrl_core import demo_jobs
+
+    stopping = multiprocessing.get_context("spawn").Event()
+    monkeypatch.setattr(demo_jobs, "_stopping", stopping)  # as start_worker sets it in each worker
+    stopping.set()
+    outcome = demo_jobs.run([("train", {"hierarchy": "no such model"})], str(tmp_path / "job.log"))
+    assert outcome.interrupted and outcome.times == {} and not (tmp_path / "job.log").exists()

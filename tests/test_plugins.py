@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import shutil
 import subprocess
 import sys
 
@@ -81,9 +82,10 @@ def test_block_list_disables_a_plugin(monkeypatch):
 def quadruped_site(tmp_path_factory):
     """The example plugin pip-installed into a private folder (the venv stays untouched)."""
     target = tmp_path_factory.mktemp("site")
+    source = tmp_path_factory.mktemp("quadruped") / "quadruped"  # a copy: the build writes into its source folder
+    shutil.copytree(ROOT / "plugins" / "quadruped", source, ignore=shutil.ignore_patterns("build", "*.egg-info"))
     subprocess.run([sys.executable, "-m", "pip", "install", "--quiet", "--no-deps", "--no-build-isolation",
-                    "--target", str(target), str(ROOT / "plugins" / "quadruped")], check=True,
-                   capture_output=True, timeout=300)
+                    "--target", str(target), str(source)], check=True, capture_output=True, timeout=300)
     return target
 
 

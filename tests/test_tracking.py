@@ -43,3 +43,20 @@ def test_concurrent_writers_to_one_sqlite_store_lose_nothing(mlflow_store):
         assert run.data.params == {f"p{i}": str(i) for i in range(150)} and run.data.tags["last"] == "24"
         assert sorted(m.step for m in client.get_metric_history(run.info.run_id, "a")) == list(range(25))
         assert sorted(m.step for m in client.get_metric_history(run.info.run_id, "b")) == list(range(1500))
+
+
+def test_an_sqlite_store_keeps_its_artifacts_beside_it_whatever_folder_a_command_runs_from(tmp_path, monkeypatch,
+                                                                                            mlflow_store):
+    from aehrl_core.tracking import Tracker
+
+    uri = mlflow_store(tmp_path / "store")
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")  # MLflow's default would be this folder's mlruns/
+    tracker = Tracker(uri)
+    tracker.start("r", {"aehrl.kind": "test"})
+    note = tmp_path / "note.txt"
+    note.write_text("kept")
+    tracker.log_artifact(note)
+    tracker.end()
+    (kept,) = (tmp_path / "store" / "mlruns" / "aehrl").glob("*/artifacts/note.txt")
+    assert kept.read_text() == "kept" and not (tmp_path / "elsewhere" / "mlruns").exists()
