@@ -35,7 +35,7 @@ from aehrl_core.domain.streams import plan_seed
 from aehrl_core.search import guided
 
 
-def contenders(run: str | None, scenario, specs: list[str], budgets: list[int], controls: list[int]
+def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int], controls: list[int]
                ) -> dict[str, Callable]:
     """``label -> plan(context, seed)`` (a plan in the scenario's index arrays or a Plan), in the table's order."""
     baselines = scenario.plugins.baselines
@@ -46,10 +46,10 @@ def contenders(run: str | None, scenario, specs: list[str], budgets: list[int], 
     if run is None:
         return out
     policy = ae.load_policy(run, scenario=scenario)
-    for spec in specs:
-        named = parse_contender(run + spec)
+    for suffix in suffixes:
+        named = parse_contender(run + suffix)
         settings = {k: v for k, v in named._asdict().items() if k != "run"}
-        out[f"{policy.name}{spec}" if spec else f"{policy.name}, one pass"] = \
+        out[f"{policy.name}{suffix}" if suffix else f"{policy.name}, one pass"] = \
             lambda c, n, s=settings: policy.assign(c, seed=n, **s)
     for budget in controls:
         for label, kwargs in (("random order", {"order": "random"}),
