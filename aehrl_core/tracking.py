@@ -29,6 +29,7 @@ from aehrl_core.errors import AehrlError
 DEFAULT_URI = "sqlite:///mlflow.db"
 EXPERIMENT = "aehrl"
 _SCHEMES = ("sqlite:", "postgresql", "mysql", "mssql", "http:", "https:", "databricks")
+_NOT_DATABASES = ("http:", "https:", "databricks")  #: stores that are not a database URL
 
 # Tag names and values, in one place. MLflow's UI opens an experiment on its GenAI (traces) page
 # unless the experiment says it is for model training; the source tags fill the runs table's Source
@@ -71,7 +72,7 @@ def resolve_uri(uri: str | None) -> str:
     if not uri.startswith(_SCHEMES):
         raise AehrlError(f"tracking URI '{uri}': unknown scheme '{scheme}' (use sqlite:///FILE, postgresql://, "
                          "mysql://, mssql://, http(s)://HOST:PORT or databricks)")
-    if not uri.startswith(("http:", "https:", "databricks")):
+    if not uri.startswith(_NOT_DATABASES):
         from sqlalchemy.engine import make_url  # defers sqlalchemy (MLflow's, 0.2 s): only a database URI needs it
         from sqlalchemy.exc import ArgumentError  # defers sqlalchemy
 
@@ -80,11 +81,17 @@ def resolve_uri(uri: str | None) -> str:
         except ArgumentError:
             raise AehrlError(f"tracking URI '{uri}': not a database URL (SQLite is sqlite:///relative/path.db "
                              "or sqlite:////absolute/path.db)") from None
-        if url.get_backend_name() == "sqlite" and url.database not in (None, "", ":memory:"):
-            folder = Path(url.database).expanduser().resolve().parent
-            if not folder.is_dir():
-                raise AehrlError(f"tracking URI '{uri}': folder {folder} does not exist")
+        file = _sqlite_file(url)
+        if file is not None and not file.parent.is_dir():
+            raise AehrlError(f"tracking URI '{uri}': folder {file.parent} does not exist")
     return uri
+
+
+def _sqlite_file(url) -> Path | None:
+    """The database file of a SQLAlchemy URL, absolute; None for another database or one in memory."""
+    if url.get_backend_name() != "sqlite" or url.database in (None, "", ":memory:"):
+        return None
+    return Path(url.database).expanduser().resolve()
 
 
 def check_reachable(uri: str, timeout: float = 5.0) -> None:
@@ -284,14 +291,12 @@ def artifact_root(uri: str, experiment: str) -> str | None:
     file. MLflow's own default is ``mlruns/`` in the working directory of the process that creates the
     experiment, so a store used from another folder (or a test suite run from the checkout) would leave its
     artifacts there. None, the store's own default, for a server or another database."""
+    if uri.startswith(_NOT_DATABASES):
+        return None
     from sqlalchemy.engine import make_url  # defers sqlalchemy, as resolve_uri does
 
-    if uri.startswith(("http:", "https:", "databricks")):
-        return None
-    url = make_url(uri)
-    if url.get_backend_name() != "sqlite" or url.database in (None, "", ":memory:"):
-        return None
-    return str(Path(url.database).expanduser().resolve().parent / "mlruns" / experiment)
+    file = _sqlite_file(make_url(uri))
+    return None if file is None else str(file.parent / "mlruns" / experiment)
 
 
 def free_port(host: str = "127.0.0.1") -> int:
