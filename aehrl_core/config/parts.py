@@ -1,6 +1,6 @@
 """``{type: NAME, ...params}`` specs: a registry key plus that part's own validated parameters.
 
-A part registered in a registry may carry a pydantic ``Config`` class; the declared's other keys
+A part registered in a registry may carry a pydantic ``Config`` class; the declaration's other keys
 are validated against it, and errors point at ``<where>.<param>`` in the source file.
 """
 
@@ -47,7 +47,8 @@ def resolve(declared: PartSpec, registry: Registry[Any], where: tuple[str | int,
         if isinstance(inner, LocatedValueError):  # a cross-field rule of the part's Config names its key
             raise LocatedValueError(where + loc + inner.loc, str(inner) + more) from None
         if err["type"] == "extra_forbidden":
-            msg = f"unknown parameter of '{declared.type}' (expected one of: {', '.join(config_cls.model_fields) or 'none'})"
+            expected = ", ".join(config_cls.model_fields) or "none"
+            msg = f"unknown parameter of '{declared.type}' (expected one of: {expected})"
         else:
             msg = err["msg"].removeprefix("Value error, ") + (
                 f" (got {err['input']!r})" if not isinstance(err.get("input"), (dict, list)) else "")
