@@ -221,9 +221,9 @@ def _finished(job: Job, future: Future, logs: Path, quiet: bool) -> None:
 
 def _stop(pool: ProcessPoolExecutor, running: dict[Future, Job]) -> None:
     """Stop each worker once (SIGINT: its job saves its work; a job the pool had queued sees the stop event set
-    and does not start), wait for the running jobs, then end the pool: the
-    workers exit on their own, or are killed where a job still runs after :data:`STOP_WAIT_S` (a killed worker
-    leaves its semaphores for Python's resource tracker to warn about)."""
+    and does not start), wait for the running jobs, then end the pool: the workers exit on their own, or are
+    killed where a job still runs after :data:`STOP_WAIT_S` (a killed worker leaves its semaphores for Python's
+    resource tracker to warn about)."""
     for future in running:
         future.cancel()
     for worker in multiprocessing.active_children():
