@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -104,3 +105,13 @@ def validate_reports_each(folder: str, cases: dict, good: str) -> subprocess.Com
         assert got.startswith(f"aehrl validate: {folder}/{name}:{line}:{column} {key}: "), got
         assert all(f in got for f in fragments), got
     return proc
+
+
+class CtrlCInItsFinaliser:
+    """Ctrl-C while this object's finaliser runs: Python prints the KeyboardInterrupt raised there and drops it
+    (make one and let it go: it is collected at once)."""
+
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):  # the handler runs between these steps, inside the finaliser
+            pass

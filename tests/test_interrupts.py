@@ -22,7 +22,7 @@ from aehrl_core.signals import keyboard_interrupts
 from aehrl_core.tracking import Tracker
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train import run as train_run
-from helpers import TINY, metric_steps, sweep_runs
+from helpers import TINY, CtrlCInItsFinaliser, metric_steps, sweep_runs
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGINT to oneself is POSIX's")
 
@@ -38,15 +38,6 @@ def _ctrl_c_raises():
     signal.signal(signal.SIGINT, previous)
 
 
-class _CtrlCInItsFinaliser:
-    """Ctrl-C while this object's finaliser runs: Python prints the KeyboardInterrupt raised there and drops it."""
-
-    def __del__(self):
-        os.kill(os.getpid(), signal.SIGINT)
-        for _ in range(1000):  # the handler runs between these steps, inside the finaliser
-            pass
-
-
 def ctrl_c_at(monkeypatch, owner, name: str, call: int = 1, dropped: bool = False) -> list[int]:
     """Patch ``owner.name`` so that its ``call``-th call gets Ctrl-C as it begins (``dropped``: while a finaliser
     runs, where Python drops the KeyboardInterrupt and the call goes on); returns the calls seen."""
@@ -57,7 +48,7 @@ def ctrl_c_at(monkeypatch, owner, name: str, call: int = 1, dropped: bool = Fals
         calls.append(len(calls) + 1)
         if len(calls) == call:
             if dropped:
-                _CtrlCInItsFinaliser()  # made and collected at once
+                CtrlCInItsFinaliser()
             else:
                 os.kill(os.getpid(), signal.SIGINT)
         return original(*args, **kwargs)

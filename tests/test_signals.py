@@ -8,6 +8,7 @@ import signal
 import pytest
 
 from aehrl_core.signals import interrupt_on_sigterm
+from helpers import CtrlCInItsFinaliser
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGTERM is POSIX's")
 
@@ -60,15 +61,9 @@ def test_a_deferred_block_runs_to_its_end_then_raises_and_stop_requests_only_rec
 def test_a_ctrl_c_dropped_in_a_finaliser_is_raised_again_at_the_next_step_and_forgotten_after_the_block():
     from aehrl_core.signals import keyboard_interrupts, raise_dropped_interrupt
 
-    class CtrlCInItsFinaliser:
-        def __del__(self):
-            os.kill(os.getpid(), signal.SIGINT)
-            for _ in range(1000):  # the handler runs here: Python prints its KeyboardInterrupt and drops it
-                pass
-
     with keyboard_interrupts():
         raise_dropped_interrupt()  # nothing came: nothing raised
-        CtrlCInItsFinaliser()
+        CtrlCInItsFinaliser()  # Python prints its KeyboardInterrupt and drops it
         with pytest.raises(KeyboardInterrupt):
             raise_dropped_interrupt()
     raise_dropped_interrupt()  # the block is over: nothing left to raise
