@@ -27,7 +27,7 @@ from aehrl_core.version import __version__  # noqa: E402
 def load_policy(path, *, scenario=None, tracking_uri=None):
     """A trained policy from ``aehrl train``'s output directory or MLflow (``runs:/<id>/model``):
     ``load_policy(d).assign(context)``."""
-    from aehrl_core.assign import load_policy as _load  # defers torch: import aehrl_core stays light
+    from aehrl_core.planning.assign import load_policy as _load  # defers torch: import aehrl_core stays light
 
     return _load(path, scenario=scenario, tracking_uri=tracking_uri)
 

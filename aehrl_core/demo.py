@@ -41,7 +41,7 @@ from aehrl_core.errors import AehrlError, ArgumentError
 from aehrl_core.evaluate import plots, reading
 from aehrl_core.evaluate.compare import compare, load_reports
 from aehrl_core.evaluate.runner import machine
-from aehrl_core.planners import planner_folder
+from aehrl_core.planning.planners import planner_folder
 from aehrl_core.signals import stop_requests
 from aehrl_core.tracking import DEFAULT_URI, TAG_EVALUATION_ID, TAG_MODEL, Tracker, resolve_uri
 from aehrl_core.train import checkpoint as ck

@@ -85,6 +85,6 @@ def aehrl_register_planners(registry: Registry) -> None:
     """Add trained planners by name (``load_policy(NAME)``, ``aehrl assign NAME CONTEXT``, ``aehrl evaluate NAME``).
 
     Each part is the path of a folder of the plugin's package data holding ``model.pt`` and ``model.yaml`` (as
-    ``aehrl train`` writes them) and ``provenance.yaml`` (:class:`aehrl_core.planners.Provenance`). Called when a
+    ``aehrl train`` writes them) and ``provenance.yaml`` (:class:`aehrl_core.planning.planners.Provenance`). Called when a
     name that is no checkpoint on disk is resolved, or ``aehrl plugins`` lists parts.
     """

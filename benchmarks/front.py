@@ -9,7 +9,7 @@ search at each ``--budgets`` (simulator calls), and each learned contender (``RU
 plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass, raw) through ``load_policy(RUN).assign``;
 taking turns context by context, a slow minute slows every contender alike. Each plans context n with the seed
 ``aehrl evaluate`` gives it (``plan_seed(0, n)``), so greedy's and local search's scores are the evaluation's. ``--controls B`` adds, at budget B,
-the search's controls (aehrl_core/search.py): its walk in a random order from the same start, and in a random
+the search's controls (aehrl_core/planning/search.py): its walk in a random order from the same start, and in a random
 order from the reference's plan.
 
 Printed per contender: median milliseconds per plan, mean expected score, its ratio to greedy's on the same
@@ -30,9 +30,9 @@ import numpy as np
 import torch
 
 import aehrl_core as ae
-from aehrl_core.assign import parse_contender
+from aehrl_core.planning.assign import parse_contender
 from aehrl_core.domain.streams import plan_seed
-from aehrl_core.search import guided
+from aehrl_core.planning.search import guided
 
 
 def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int], controls: list[int]

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 import aehrl_core as ae
-from aehrl_core.assign import parse_contender
+from aehrl_core.planning.assign import parse_contender
 
 
 def plan_all(planner, scenario, contexts) -> tuple[np.ndarray, np.ndarray, float]:

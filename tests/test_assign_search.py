@@ -14,7 +14,7 @@ import pytest
 import torch
 
 import aehrl_core as ae
-from aehrl_core.assign import (SYMMETRIES, ContenderName, Transform, TrainedPolicy, map_back, parse_contender,
+from aehrl_core.planning.assign import (SYMMETRIES, ContenderName, Transform, TrainedPolicy, map_back, parse_contender,
                                transform_context, transforms)
 from aehrl_core.errors import ArgumentError
 from helpers import ROOT, assert_one_line_error, run_cli

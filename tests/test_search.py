@@ -1,4 +1,4 @@
-"""aehrl_core/search.py: the policy's proposal ranks single changes, the walk keeps what scores more, and the search
+"""aehrl_core/planning/search.py: the policy's proposal ranks single changes, the walk keeps what scores more, and the search
 is never worse than the plan it starts from."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from aehrl_core.search import guided, ranked_moves, walk
+from aehrl_core.planning.search import guided, ranked_moves, walk
 
 FIELDS = ["a", "b"]
 
@@ -79,7 +79,7 @@ def test_the_guided_search_plans_from_the_policys_reading_and_is_never_worse_tha
 
 
 def test_search_is_a_contender_of_its_own():
-    from aehrl_core.assign import parse_contender
+    from aehrl_core.planning.assign import parse_contender
     from aehrl_core.errors import ArgumentError
 
     assert parse_contender("runs/wp1-setting_a-s0+search@200").search == 200
@@ -92,7 +92,7 @@ def test_search_is_a_contender_of_its_own():
 
 @pytest.mark.slow(seconds=3)
 def test_assign_plans_with_the_search_and_refuses_it_for_a_model_that_does_not_propose(setting_a, one_torch_thread):
-    from aehrl_core.assign import TrainedPolicy
+    from aehrl_core.planning.assign import TrainedPolicy
     from aehrl_core.config.hierarchy import hierarchy_path, load_hierarchy
     from aehrl_core.errors import ArgumentError
     from aehrl_core.models.hierarchy import build_policy

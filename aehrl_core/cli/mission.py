@@ -14,7 +14,7 @@ import aehrl_core as ae
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError, ConfigError
 from aehrl_core.evaluate.bound import upper_bound
-from aehrl_core.planners import describe, planner
+from aehrl_core.planning.planners import describe, planner
 from aehrl_core.plugins import default_plugins
 from aehrl_core.signals import raise_dropped_interrupt
 from aehrl_core.validate import validate_file

@@ -91,7 +91,7 @@ def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario,
     """The first evaluation context's timeline and map under this contender's plan, and its attention."""
     context = scenario.context("evaluation", report["seed"], 0)
     if entry["kind"] == "learned":
-        from aehrl_core.assign import load_policy  # defers torch: only a learned contender's pictures need it
+        from aehrl_core.planning.assign import load_policy  # defers torch: only a learned contender's pictures need it
 
         policy = load_policy(entry["source"], scenario=scenario)
         plan = policy.assign(context, samples=entry["samples"], seed=report["seed"])

@@ -37,7 +37,7 @@ from aehrl_core.evaluate.bound import bound_ratios, upper_bound
 from aehrl_core.evaluate.logging import log_evaluation
 from aehrl_core.evaluate.stats import mean_std
 from aehrl_core.files import atomic_write, dump_data
-from aehrl_core.planners import is_bare_name, planner_folder
+from aehrl_core.planning.planners import is_bare_name, planner_folder
 from aehrl_core.plugins import default_plugins, nearest
 from aehrl_core.signals import deferred_interrupts, raise_dropped_interrupt
 
@@ -89,7 +89,7 @@ def resolve_contenders(specs: Sequence[str], plugins, *, samples: int = 1) -> li
     decodes 8 copies of each context, 4 plans each, and polishes the best with 1000 simulations.
     """
     # the baseline pool's spawned workers import this module: they never load torch
-    from aehrl_core.assign import parse_contender  # defers torch
+    from aehrl_core.planning.assign import parse_contender  # defers torch
     from aehrl_core.train import checkpoint as ck  # defers torch
 
     out: list[Contender] = []
@@ -172,7 +172,7 @@ def _score(scenario: Scenario, context, plan, seed: int, index: int, seconds: fl
 
 def _learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list[int], chunk: int = 50):
     """Yield ``(index, row)``: greedy (or best-of-N) plans decoded in batches; time per plan = batch time / size."""
-    from aehrl_core.assign import load_policy  # defers torch: see resolve_contenders
+    from aehrl_core.planning.assign import load_policy  # defers torch: see resolve_contenders
 
     policy = load_policy(contender.source, scenario=scenario)
     settings = {"samples": contender.samples, "seed": seed, "augment": contender.augment, "polish": contender.polish,

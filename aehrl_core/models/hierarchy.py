@@ -181,7 +181,7 @@ class HierarchicalPolicy(nn.Module):
     def proposals(self, batch: ContextBatch) -> dict[str, torch.Tensor]:
         """Shapes: -> {field: (B, j, n)}: per POI, how much the policy prefers each candidate over the batch's
         reference plan's choice there (0 on that choice), every field of every option, for a search that the
-        policy guides (aehrl_core/search.py)."""
+        policy guides (aehrl_core/planning/search.py)."""
         if not self.proposes:
             raise ValueError(f"{self.config.name} does not propose changes to a plan: it needs a reference and a "
                              "policy that declares `proposes` in every option, none of them reading another's decisions")

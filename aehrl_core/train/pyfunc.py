@@ -15,7 +15,7 @@ from pathlib import Path
 import mlflow
 from mlflow.pyfunc import PythonModel
 
-from aehrl_core.assign import load_policy
+from aehrl_core.planning.assign import load_policy
 from aehrl_core.tracking import Tracker
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.version import __version__

@@ -30,7 +30,7 @@ ASSIGN = {"samples": 3, "seed": 5, "augment": 2}  #: the ``_choices`` case, on t
 def decode_case(hierarchy: str, scenario_name: str, count: int) -> dict[str, dict[str, list[list[int]]]]:
     """``{"greedy": {field: [[...] per context]}, "sampled": ..., "assign": ...}`` under the current code."""
     import aehrl_core as ae
-    from aehrl_core.assign import TrainedPolicy
+    from aehrl_core.planning.assign import TrainedPolicy
     from aehrl_core.config.hierarchy import load_hierarchy
     from aehrl_core.models.batch import ContextBatch
     from aehrl_core.models.hierarchy import build_policy

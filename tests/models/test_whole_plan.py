@@ -87,7 +87,7 @@ def test_a_reference_model_refuses_a_batch_without_its_reference(ref_batch, batc
 
 
 def test_map_forward_inverts_map_back(setting_a, contexts_a):
-    from aehrl_core.assign import map_back, map_forward, transforms
+    from aehrl_core.planning.assign import map_back, map_forward, transforms
 
     context = contexts_a[0]
     rng = np.random.default_rng(0)
@@ -103,7 +103,7 @@ def test_map_forward_inverts_map_back(setting_a, contexts_a):
 @pytest.fixture(scope="module")
 def trained_small(build, setting_a, tmp_path_factory):
     """WP1-small as a loadable policy (seeded init: its plans are its reference's, bias on the reference)."""
-    from aehrl_core.assign import TrainedPolicy
+    from aehrl_core.planning.assign import TrainedPolicy
 
     policy = build(WP_SMALL)
     return TrainedPolicy(policy, setting_a, {"model": "WP1-small"}, "memory")
@@ -130,7 +130,7 @@ def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_s
 
 def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setting_a, contexts_a, monkeypatch):
     """Pass 1 decodes against greedy's plan, pass 2 against pass 1's best plan (what ``passes=1`` returns)."""
-    from aehrl_core.assign import TrainedPolicy
+    from aehrl_core.planning.assign import TrainedPolicy
 
     trained = TrainedPolicy(build(WP_SMALL), setting_a, {"model": "WP1-small"}, "memory")
     with torch.no_grad():  # no bonus on the reference's choice: pass 1's plans are not greedy's
@@ -155,7 +155,7 @@ def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setti
 
 
 def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):
-    from aehrl_core.assign import TrainedPolicy
+    from aehrl_core.planning.assign import TrainedPolicy
 
     plain = TrainedPolicy(build("atrl"), setting_a, {"model": "AtRL"}, "memory")
     with pytest.raises(ArgumentError, match="no reference plan"):
@@ -165,7 +165,7 @@ def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):
 
 
 def test_contender_names_carry_passes_and_best():
-    from aehrl_core.assign import ContenderName, parse_contender
+    from aehrl_core.planning.assign import ContenderName, parse_contender
 
     assert parse_contender("runs/wp1+passes4+samples16") == ContenderName("runs/wp1", 1, 16, 0, 4, False)
     assert parse_contender("runs/wp1+best") == ContenderName("runs/wp1", 1, 1, 0, None, True)

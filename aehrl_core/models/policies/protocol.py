@@ -57,7 +57,7 @@ class Capabilities:
     mixed_greedy: bool = False
     #: the policy has ``proposal(c, c_w, reference) -> {field: (B, j, n)}``: per POI, how much it prefers each
     #: candidate over the reference's choice there (its logit margins; the reference's own choice 0), what a
-    #: search that the policy guides walks (aehrl_core/search.py). Needs ``reads_reference``
+    #: search that the policy guides walks (aehrl_core/planning/search.py). Needs ``reads_reference``
     proposes: bool = False
 
     @classmethod

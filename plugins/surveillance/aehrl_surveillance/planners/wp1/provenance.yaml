@@ -1,8 +1,8 @@
-# How this planner was trained and how it scores (aehrl_core.planners.Provenance; docs/training.md).
+# How this planner was trained and how it scores (aehrl_core.planning.planners.Provenance; docs/training.md).
 # scores: per setting, the summaries of `aehrl evaluate PLANNER greedy --scenario SETTING --episodes N --seed S`
 # (aps, makespan: its one-pass greedy decoding; greedy_aps, greedy_makespan: the greedy baseline's),
 # for example  setting_a: {episodes: 500, seed: 0, aps: 650.1, greedy_aps: 628.9, makespan: 4310.0,
-# greedy_makespan: 4260.0}; null until they are measured (aehrl_core.planners.score_from_report reads a report).
+# greedy_makespan: 4260.0}; null until they are measured (aehrl_core.planning.planners.score_from_report reads a report).
 format: aehrl-planner/1
 command: aehrl train wp1 --scenario setting_a --seed 0
 seed: 0

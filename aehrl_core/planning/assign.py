@@ -31,9 +31,9 @@ from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.models.reference import Choice, describe, reference_for
-from aehrl_core.planners import planner_folder
+from aehrl_core.planning.planners import planner_folder
 from aehrl_core.plugins import default_plugins
-from aehrl_core.search import guided
+from aehrl_core.planning.search import guided
 from aehrl_core.train import checkpoint as ck
 
 #: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
@@ -273,7 +273,7 @@ class TrainedPolicy:
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
     def _search(self, contexts: Sequence[Context], calls: int, seed: int) -> Decoded:
-        """Per context the search this policy guides (aehrl_core/search.py), ``calls`` simulations; its trace is the
+        """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations; its trace is the
         start's score then the best after each proposal."""
         if not self.policy.proposes:
             raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
@@ -330,7 +330,7 @@ class TrainedPolicy:
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
         A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each pass
         against the best plan so far; ``best`` also keeps the reference where it scores more. ``search``: instead,
-        that many simulations of the search the policy guides (aehrl_core/search.py), never worse than the reference.
+        that many simulations of the search the policy guides (aehrl_core/planning/search.py), never worse than the reference.
         """
         return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
                                 augment=augment, polish=polish, symmetries=symmetries, passes=passes, best=best,
@@ -346,7 +346,7 @@ class TrainedPolicy:
 
 def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri: str | None = None) -> TrainedPolicy:
     """Load ``OUT/`` (or ``OUT/model.pt``) written by ``aehrl train``, a planner a plugin ships (``"wp1"``; a
-    checkpoint on disk of that name wins, :func:`aehrl_core.planners.planner_folder`), or an MLflow model
+    checkpoint on disk of that name wins, :func:`aehrl_core.planning.planners.planner_folder`), or an MLflow model
     ``runs:/<id>/model`` (``models:/...``) from ``tracking_uri`` (default ``$MLFLOW_TRACKING_URI``, else
     ``sqlite:///mlflow.db``); weights load with ``weights_only=True``."""
     if str(path).startswith(("runs:/", "models:/")):
