@@ -140,12 +140,13 @@ def entry_point(argv: list[str] | None = None) -> str:
         return "python"
     script = Path(argv[0])
     inside = script.suffix == ".py" and script.resolve().parent.is_relative_to(PACKAGE_DIR)
-    if script.name == "aehrl" or inside and script.name == "__main__.py":
+    if script.name == "aehrl" or inside and script.resolve() in (PACKAGE_DIR / "__main__.py",
+                                                                 PACKAGE_DIR / "cli" / "__main__.py"):
         command = next((a for a in argv[1:] if not a.startswith("-")), None)
         return f"aehrl {command}" if command else "aehrl"
-    if inside:
+    if inside:  # python -m aehrl_core.demo runs aehrl_core/demo/__main__.py
         module = script.resolve().relative_to(PACKAGE_DIR.parent).with_suffix("")
-        return "python -m " + ".".join(module.parts)
+        return "python -m " + ".".join(module.parts[:-1] if module.name == "__main__" else module.parts)
     return script.parent.name if script.name == "__main__.py" else script.name  # python -m pytest: pytest
 
 

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from aehrl_core import demo
+from aehrl_core.demo import command as demo
+from aehrl_core.demo import jobs
 from aehrl_core.config.bundled import known_names
 from aehrl_core.evaluate import reading
 from aehrl_core.evaluate.compare import load_reports
@@ -179,8 +180,8 @@ def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_
     uri = mlflow_store(tmp_path)
     # by its absolute URI: MLflow keeps the store of the relative default open per process (the test above's)
     monkeypatch.setenv("MLFLOW_TRACKING_URI", uri)
-    monkeypatch.setattr(demo, "MODELS", (("aehrl4", ITERATIONS),))  # one model is enough to follow the setting
-    monkeypatch.setattr(demo, "LEAD", None)
+    monkeypatch.setattr(jobs, "MODELS", (("aehrl4", ITERATIONS),))  # one model is enough to follow the setting
+    monkeypatch.setattr(jobs, "LEAD", None)
     out = tmp_path / "demo"
     assert demo.main([*SMALL, "--scenario", "setting_a_30min", "--jobs", "1"]) == 0
     printed = capsys.readouterr().out
@@ -204,10 +205,10 @@ def test_demo_on_another_setting_trains_evaluates_and_names_its_files_by_it(tmp_
 def test_a_job_the_pool_hands_over_after_ctrl_c_does_not_start(tmp_path, monkeypatch):
     import multiprocessing
 
-    from aehrl_core import demo_jobs
+    from aehrl_core.demo import worker
 
     stopping = multiprocessing.get_context("spawn").Event()
-    monkeypatch.setattr(demo_jobs, "_stopping", stopping)  # as start_worker sets it in each worker
+    monkeypatch.setattr(worker, "_stopping", stopping)  # as start_worker sets it in each worker
     stopping.set()
-    outcome = demo_jobs.run([("train", {"hierarchy": "no such model"})], str(tmp_path / "job.log"))
+    outcome = worker.run([("train", {"hierarchy": "no such model"})], str(tmp_path / "job.log"))
     assert outcome.interrupted and outcome.times == {} and not (tmp_path / "job.log").exists()

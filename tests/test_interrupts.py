@@ -16,7 +16,7 @@ import signal
 import pytest
 
 import aehrl_core as ae
-from aehrl_core import demo
+from aehrl_core.demo import jobs as demo
 from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.signals import keyboard_interrupts
 from aehrl_core.tracking import Tracker

@@ -94,7 +94,7 @@ def test_an_experiment_from_before_the_kind_tag_gets_it(tmp_path, mlflow_store):
     (["/venv/bin/aehrl", "--help"], "aehrl"),
     ([str(tracking.PACKAGE_DIR / "__main__.py"), "evaluate", "random"], "aehrl evaluate"),
     ([str(tracking.PACKAGE_DIR / "cli" / "__main__.py"), "sweep", "grid.yaml"], "aehrl sweep"),
-    ([str(tracking.PACKAGE_DIR / "demo.py"), "--quiet"], "python -m aehrl_core.demo"),
+    ([str(tracking.PACKAGE_DIR / "demo" / "__main__.py"), "--quiet"], "python -m aehrl_core.demo"),
     (["/home/me/study.py", "--fast"], "study.py"),
     (["/venv/lib/site-packages/pytest/__main__.py", "-q"], "pytest"),
     (["-c"], "python"),
