@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aehrl_core.evaluate.plots import TIME_PHASES
+from aehrl_core.pictures.training import TIME_PHASES
 from aehrl_core.train.checkpoint import load_history
 
 

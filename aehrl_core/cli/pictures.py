@@ -10,7 +10,10 @@ from pathlib import Path
 import aehrl_core as ae
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate import plots
+from aehrl_core.pictures.attention import attention_map
+from aehrl_core.pictures.comparison import pareto
+from aehrl_core.pictures.mission import mission_map, timeline
+from aehrl_core.pictures.training import learning_curves, run_curves
 from aehrl_core.plugins import nearest
 
 #: what ``--out`` may end with (matplotlib writes them without extra dependencies)
@@ -67,7 +70,7 @@ def cmd_mission(args: argparse.Namespace) -> int:
     scenario = ae.load_scenario(args.scenario)
     context = ae.load_context(args.context, scenario=scenario)
     result = ae.simulate(context, args.plan, scenario=scenario)
-    draw = plots.timeline if args.draw == "timeline" else plots.mission_map
+    draw = timeline if args.draw == "timeline" else mission_map
     picture = draw(context, result, out, title=args.title)
     print(f"wrote {picture.path}")
     return 0
@@ -93,19 +96,19 @@ def cmd_attention(args: argparse.Namespace) -> int:
     option = resolve_option(args.option, policy.policy.option_names)
     context = ae.load_context(args.context, scenario=policy.scenario)
     attention = policy.attention(context)
-    picture = plots.attention_map(context, attention, option, out, attribute=args.attribute, head=args.head)
+    picture = attention_map(context, attention, option, out, attribute=args.attribute, head=args.head)
     print(f"wrote {picture.path}")
     return 0
 
 
 def cmd_curves(args: argparse.Namespace) -> int:
     out = _out(args.out)
-    by_setting = plots.run_curves(args.runs)
+    by_setting = run_curves(args.runs)
     if len(by_setting) > 1:
         raise AehrlError(f"these runs are of {len(by_setting)} settings ({', '.join(sorted(by_setting))}): "
                          "draw one setting at a time")
     ((setting, runs),) = by_setting.items()
-    picture = plots.learning_curves(runs, out, title=args.title or f"learning curves on {setting}")
+    picture = learning_curves(runs, out, title=args.title or f"learning curves on {setting}")
     print(f"wrote {picture.path}")
     return 0
 
@@ -114,7 +117,7 @@ def cmd_pareto(args: argparse.Namespace) -> int:
     out = _out(args.out)
     try:
         report = json.loads(Path(args.report).read_text(encoding="utf-8"))
-        picture = plots.pareto(report, out, title=args.title)
+        picture = pareto(report, out, title=args.title)
     except OSError as exc:
         raise AehrlError(f"{args.report}: cannot read the report ({exc.strerror or exc})") from None
     except (json.JSONDecodeError, KeyError, TypeError) as exc:

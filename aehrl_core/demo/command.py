@@ -35,9 +35,11 @@ from aehrl_core.cli.experiment import runs_url
 from aehrl_core.demo import jobs
 from aehrl_core.demo.pool import run_jobs, stopped
 from aehrl_core.errors import AehrlError, ArgumentError
-from aehrl_core.evaluate import plots, reading
+from aehrl_core.evaluate import reading
 from aehrl_core.evaluate.compare import compare, load_reports
 from aehrl_core.evaluate.runner import machine
+from aehrl_core.pictures.attention import attention_map
+from aehrl_core.pictures.mission import mission_map, timeline
 from aehrl_core.planning.planners import planner_folder
 from aehrl_core.signals import stop_requests
 from aehrl_core.tracking import DEFAULT_URI, Tracker, resolve_uri
@@ -197,9 +199,9 @@ def _pictures(out: Path, checkpoint: str, setting: str, seed: int) -> list[Path]
     context = policy.scenario.context("evaluation", seed, 0)
     result = policy.scenario.simulate(context, policy.assign(context))
     title = f"AeHRL4, {setting}, evaluation context 0"
-    made = [plots.timeline(context, result, folder / f"aehrl4-{setting}-timeline.png", title=title).path,
-            plots.mission_map(context, result, folder / f"aehrl4-{setting}-map.png", title=title).path]
+    made = [timeline(context, result, folder / f"aehrl4-{setting}-timeline.png", title=title).path,
+            mission_map(context, result, folder / f"aehrl4-{setting}-map.png", title=title).path]
     attention = policy.attention(context)
-    made.append(plots.attention_map(context, attention, list(attention)[-1],
+    made.append(attention_map(context, attention, list(attention)[-1],
                                     folder / f"aehrl4-{setting}-attention.png").path)
     return made

@@ -13,7 +13,8 @@ from typing import Any
 
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.domain.streams import plan_seed
-from aehrl_core.evaluate import plots
+from aehrl_core.pictures.attention import attention_map
+from aehrl_core.pictures.mission import mission_map, timeline
 from aehrl_core.signals import deferred_interrupts
 from aehrl_core.tracking import (TAG_CONTENDER, TAG_EPISODES, TAG_EVAL_SEED, TAG_EVALUATION_ID, TAG_KIND, TAG_MODEL,
                                  TAG_SETTING, TAG_TRAIN_RUN_ID, TAG_TRAIN_SETTING, Tracker)
@@ -101,11 +102,11 @@ def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario,
     out = []
     stem = "".join(ch if ch.isalnum() else "_" for ch in entry["label"])
     result = scenario.simulate(context, plan)
-    out.append(plots.timeline(context, result, tmp / f"{stem}-timeline.png").path)
-    out.append(plots.mission_map(context, result, tmp / f"{stem}-map.png").path)
+    out.append(timeline(context, result, tmp / f"{stem}-timeline.png").path)
+    out.append(mission_map(context, result, tmp / f"{stem}-map.png").path)
     if entry["kind"] == "learned":
         att = policy.attention(context)
         if att:
             option = list(att)[-1]
-            out.append(plots.attention_map(context, att, option, tmp / f"{stem}-attention.png").path)
+            out.append(attention_map(context, att, option, tmp / f"{stem}-attention.png").path)
     return out

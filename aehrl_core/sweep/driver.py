@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from aehrl_core.config.sweep import Cell, SweepConfig, load_sweep, plan_cells
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate import plots
+from aehrl_core.pictures.training import learning_curves, run_curves
 from aehrl_core.guard import start_guard, stop_guard, stop_last
 from aehrl_core.signals import interrupt_on_sigterm, raise_dropped_interrupt
 from aehrl_core.sweep.cell import REPORT, run_cell
@@ -252,9 +252,9 @@ def _curves(cells: list[Cell], outcomes: dict[str, CellOutcome], out: Path) -> d
     """Per setting, the finished training cells' learning curves (seeds as bands): ``compare/<setting>/curves.png``."""
     models = [Path(c.out) / "model" for c in cells if c.kind == "train" and outcomes[c.id].status != "failed"]
     trained = [str(m) for m in models if (m / HISTORY).is_file()]  # a folder deleted since: left out
-    return {setting: str(plots.learning_curves(runs, out / "compare" / setting / "curves.png",
+    return {setting: str(learning_curves(runs, out / "compare" / setting / "curves.png",
                                                title=f"{setting}: validation score over training").path)
-            for setting, runs in plots.run_curves(trained).items()
+            for setting, runs in run_curves(trained).items()
             if any(run["points"] for run in runs)}
 
 

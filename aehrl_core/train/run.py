@@ -32,7 +32,7 @@ from aehrl_core.config.loader import Document, validate
 from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.scenario import Scenario, ScenarioLike
 from aehrl_core.errors import AehrlError, ConfigError
-from aehrl_core.evaluate.plots import training_curve
+from aehrl_core.pictures.training import training_curve
 from aehrl_core.models.hierarchy import build_policy
 from aehrl_core.plugins import default_plugins
 from aehrl_core.signals import Interrupted, deferred_interrupts, interrupt_on_sigterm, raise_dropped_interrupt

@@ -29,7 +29,7 @@ REPORT = {"scenario": "setting_a", "contenders": [
 
 
 def test_points_are_means_with_standard_errors_and_search_is_one_curve_by_budget(tmp_path):
-    from aehrl_core.evaluate.plots import pareto
+    from aehrl_core.pictures.comparison import pareto
 
     picture = pareto(REPORT, tmp_path / "p.png")
     points = {label: (ms, aps, se) for label, ms, aps, se in picture.data["points"]}
@@ -54,10 +54,10 @@ def test_the_command_draws_a_report_and_refuses_what_is_not_one(tmp_path):
 
 
 def test_labels_of_two_contenders_at_the_same_place_do_not_overlap(tmp_path, monkeypatch):
-    from evaluate.test_plots import spy_on_figure
+    from pictures.test_plots import spy_on_figure
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from aehrl_core.evaluate.plots import pareto
+    from aehrl_core.pictures.comparison import pareto
 
     drawn = spy_on_figure(monkeypatch)
     twins = {"scenario": "setting_c", "contenders": [  # setting (c): the hybrid scores what local_search@1000 does

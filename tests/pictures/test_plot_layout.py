@@ -4,11 +4,12 @@ training curve counts whole iterations."""
 from __future__ import annotations
 
 import pytest
-from evaluate.test_plots import spy_on_figure
+from pictures.test_plots import spy_on_figure
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import aehrl_core as ae
-from aehrl_core.evaluate import plots
+from aehrl_core.pictures.mission import timeline
+from aehrl_core.pictures.training import training_curve
 from helpers import EXAMPLES
 
 
@@ -21,7 +22,7 @@ def crowded():
 
 def test_timeline_labels_do_not_overlap(crowded, tmp_path, monkeypatch):
     drawn = spy_on_figure(monkeypatch)
-    plots.timeline(*crowded, tmp_path / "t.png")
+    timeline(*crowded, tmp_path / "t.png")
     figure = drawn["figure"]
     ax = figure.axes[0]
     renderer = FigureCanvasAgg(figure).get_renderer()  # the figure is closed once saved
@@ -40,7 +41,7 @@ def test_training_curve_ticks_are_whole_iterations(iterations, tmp_path, monkeyp
     drawn = spy_on_figure(monkeypatch)
     history = [{"iteration": n, "train/score_mean": 600.0 + n, **({"val/score_mean": 610.0} if n % 2 else {})}
                for n in range(iterations)]
-    plots.training_curve(history, tmp_path / "curve.png", title="t")
+    training_curve(history, tmp_path / "curve.png", title="t")
     ax = drawn["figure"].axes[0]
     left, right = ax.get_xlim()
     shown = [x for x in ax.get_xticks() if left <= x <= right]

@@ -9,7 +9,9 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate import plots
+from aehrl_core.pictures.attention import attention_map
+from aehrl_core.pictures.comparison import comparison_chart, family
+from aehrl_core.pictures.mission import mission_map, timeline
 from aehrl_core.evaluate.compare import comparison_rows
 from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli
 
@@ -88,7 +90,7 @@ def _lanes_of(ax) -> dict[str, list[tuple[float, float, str]]]:
 
 def test_timeline_draws_each_lane_as_worked_by_hand(queue, tmp_path, monkeypatch):
     context, result = queue
-    figure, picture = _drawn(monkeypatch, plots.timeline, context, result, tmp_path / "timeline.png")
+    figure, picture = _drawn(monkeypatch, timeline, context, result, tmp_path / "timeline.png")
     assert picture.path == tmp_path / "timeline.png"
     ax = figure.axes[0]
     assert [t.get_text() for t in ax.get_yticklabels()] == ["H2", "H1", "R2", "R1"]  # robots on top, then humans
@@ -105,7 +107,7 @@ def test_timeline_draws_each_lane_as_worked_by_hand(queue, tmp_path, monkeypatch
 
 def test_timeline_classification_bars_read_p_and_points(queue, examples, tmp_path, monkeypatch):
     context, result = queue
-    figure, _ = _drawn(monkeypatch, plots.timeline, context, result, tmp_path / "t.png")
+    figure, _ = _drawn(monkeypatch, timeline, context, result, tmp_path / "t.png")
     ax = figure.axes[0]
     p = {t: examples["02-queue-for-one-operator"]["tasks"][t]["p"] for t in ("T1", "T3")}
     assert round(p["T1"], 2) == 0.70 and round(p["T3"], 2) == 0.82
@@ -145,7 +147,7 @@ def _map_artists(ax):
 
 def test_mission_map_draws_the_routes_and_classifiers_by_hand(queue, tmp_path, monkeypatch):
     context, result = queue
-    figure, _ = _drawn(monkeypatch, plots.mission_map, context, result, tmp_path / "map.png")
+    figure, _ = _drawn(monkeypatch, mission_map, context, result, tmp_path / "map.png")
     ax = figure.axes[0]
     lines, markers, notes = _map_artists(ax)
     base, t1, t2, t3 = (1000.0, 1000.0), (1500.0, 1000.0), (1000.0, 400.0), (200.0, 1800.0)
@@ -169,7 +171,7 @@ def test_mission_map_of_a_setting_a_plan_draws_every_route_in_nearest_neighbour_
     context = ae.load_context(f"{stem}.context.json")
     plan = json.loads((stem.parent / f"{stem.name}.plan.json").read_text())
     assert "routes" not in plan  # every robot takes its default route
-    figure, _ = _drawn(monkeypatch, plots.mission_map, context, ae.simulate(context, f"{stem}.plan.json"),
+    figure, _ = _drawn(monkeypatch, mission_map, context, ae.simulate(context, f"{stem}.plan.json"),
                        tmp_path / "map.png")
     lines, markers, notes = _map_artists(figure.axes[0])
     where = {t["id"]: (t["x"], t["y"]) for t in json.loads((stem.parent / f"{stem.name}.context.json").read_text())[
@@ -201,7 +203,7 @@ def attention(checkpoints, setting_a):
 
 def test_attention_map_is_humans_by_fused_tokens_and_rows_sum_to_one(attention, tmp_path, monkeypatch):
     context, att = attention
-    figure, _ = _drawn(monkeypatch, plots.attention_map, context, att, "nav", tmp_path / "att.png")
+    figure, _ = _drawn(monkeypatch, attention_map, context, att, "nav", tmp_path / "att.png")
     ax, colourbar = figure.axes
     (image,) = ax.images
     shown = np.asarray(image.get_array())
@@ -217,14 +219,14 @@ def test_attention_map_is_humans_by_fused_tokens_and_rows_sum_to_one(attention, 
 
 def test_attention_map_head_and_attribute(attention, tmp_path, monkeypatch):
     context, att = attention
-    figure, _ = _drawn(monkeypatch, plots.attention_map, context, att, "detect", tmp_path / "a.png",
+    figure, _ = _drawn(monkeypatch, attention_map, context, att, "detect", tmp_path / "a.png",
                        attribute="tasks", head=1)
     ax = figure.axes[0]
     np.testing.assert_array_equal(np.asarray(ax.images[0].get_array()), att["detect"]["tasks"][1].double().numpy())
     assert [t.get_text() for t in ax.get_yticklabels()] == [f"T{n}" for n in range(1, 51)]
     assert "head 1" in ax.get_title()
     with pytest.raises(AehrlError, match="head 9 does not exist"):
-        plots.attention_map(context, att, "detect", tmp_path / "a.png", head=9)
+        attention_map(context, att, "detect", tmp_path / "a.png", head=9)
 
 
 def test_attention_map_of_an_option_without_attention_names_those_with_it(checkpoints, attention, setting_a,
@@ -232,11 +234,11 @@ def test_attention_map_of_an_option_without_attention_names_those_with_it(checkp
     context, att = attention
     without = {o: a for o, a in att.items() if o != "robot"}
     with pytest.raises(AehrlError, match=r"option 'robot' has no attention.*nav, capture, detect"):
-        plots.attention_map(context, without, "robot", tmp_path / "a.png")
+        attention_map(context, without, "robot", tmp_path / "a.png")
     hrl = ae.load_policy(checkpoints["hrl4"]).attention(context)
     assert hrl == {}  # recurrent embedding, mean pooled: no attention at all
     with pytest.raises(AehrlError, match="options with attention: none"):
-        plots.attention_map(context, hrl, "nav", tmp_path / "a.png")
+        attention_map(context, hrl, "nav", tmp_path / "a.png")
     assert not (tmp_path / "a.png").exists()
 
 
@@ -244,15 +246,17 @@ def test_attention_map_of_an_option_without_attention_names_those_with_it(checkp
 
 
 def spy_on_figure(monkeypatch) -> dict:
-    """The figure a picture function draws, caught before it is saved and closed."""
+    """The figure a picture function draws, caught as it is saved (before it is closed)."""
+    from matplotlib.figure import Figure
+
     drawn = {}
-    save = plots._save
+    savefig = Figure.savefig
 
-    def spy(fig, path):
+    def spy(fig, *args, **kwargs):
         drawn["figure"] = fig
-        return save(fig, path)
+        return savefig(fig, *args, **kwargs)
 
-    monkeypatch.setattr(plots, "_save", spy)
+    monkeypatch.setattr(Figure, "savefig", spy)
     return drawn
 
 
@@ -269,7 +273,7 @@ def test_comparison_chart_bars_errors_and_stars(tmp_path, monkeypatch):
                   "AeHRL4": _entry([400.0, 410.0, 405.0, 395.0]), "HRL4": _entry([398.0, 412.0, 400.0, 401.0])}
     rows = comparison_rows(contenders)
     drawn = spy_on_figure(monkeypatch)
-    picture = plots.comparison_chart(rows, tmp_path / "cmp.png", title="APS")
+    picture = comparison_chart(rows, tmp_path / "cmp.png", title="APS")
     assert_png(picture.path)
     data = picture.data
     assert data["labels"] == [r["model"] for r in rows] == ["AeHRL4", "HRL4", "AtRL", "RA"]
@@ -288,8 +292,8 @@ def test_comparison_chart_bars_errors_and_stars(tmp_path, monkeypatch):
     stars = rows[0]["tests"]
     assert stars["RA"]["stars"] == "****" and stars["AtRL"]["stars"] == "****"
     assert data["annotations"] == {"AeHRL4": "vs RA ****\nvs AtRL ****"}
-    assert plots.family("AeHRL4 best-of-8") == "AeHRL" and plots.family("HRL2") == "HRL"
-    assert plots.family("local_search@800") == "other"
+    assert family("AeHRL4 best-of-8") == "AeHRL" and family("HRL2") == "HRL"
+    assert family("local_search@800") == "other"
 
 
 def test_compare_stores_the_chart(tmp_path):
