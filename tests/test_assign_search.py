@@ -226,7 +226,8 @@ def test_bad_contender_names_are_refused_in_one_line(name, fragment):
 def test_evaluate_takes_a_learned_contender_with_test_time_settings(tmp_path, setting_a, checkpoint):
     """``aehrl evaluate RUN+aug2+polish20 RUN greedy``: the hybrid row beside its own greedy row, on the
     same contexts; the hybrid is never below it, and its label says what it did."""
-    from aehrl_core.evaluate.runner import evaluate, resolve_contenders
+    from aehrl_core.evaluate.contenders import resolve_contenders
+    from aehrl_core.evaluate.runner import evaluate
 
     hybrid = f"{checkpoint}+aug2+polish20"
     contenders = resolve_contenders([hybrid, str(checkpoint)], setting_a.plugins)

@@ -114,11 +114,11 @@ def test_a_training_stopped_at_any_moment_resumes_to_one_finished_run(moment, tm
                                     ("logging the second contender", 2), ("starting the second contender's run", 2)])
 def test_an_evaluation_stopped_at_any_moment_resumes_to_one_finished_run_per_contender(moment, tmp_path,
                                                                                       monkeypatch, mlflow_store):
-    from aehrl_core.evaluate import runner
+    from aehrl_core.evaluate import pool
 
     uri, out = mlflow_store(), tmp_path / "eval.json"
     what, call = moment
-    where = {"planning": (runner, "_run_baseline"), "starting the second contender's run": (Tracker, "start")}.get(
+    where = {"planning": (pool, "run_baseline"), "starting the second contender's run": (Tracker, "start")}.get(
         what, (Tracker, "log_artifact"))
     ctrl_c_at(monkeypatch, *where, call=call if what != "planning" else 3)
     args = {"episodes": 2, "seed": 3, "out": out, "workers": 0, "tracking_uri": uri, "progress": False}
@@ -157,10 +157,10 @@ def test_a_ctrl_c_dropped_in_a_finaliser_stops_a_training_at_its_next_iteration(
 
 @pytest.mark.slow(seconds=4)
 def test_a_ctrl_c_dropped_in_a_finaliser_stops_an_evaluation_at_its_next_context(tmp_path, monkeypatch, mlflow_store):
-    from aehrl_core.evaluate import runner
+    from aehrl_core.evaluate import pool
 
     uri, out = mlflow_store(), tmp_path / "eval.json"
-    calls = ctrl_c_at(monkeypatch, runner, "_run_baseline", dropped=True)
+    calls = ctrl_c_at(monkeypatch, pool, "run_baseline", dropped=True)
     args = {"episodes": 3, "seed": 3, "out": out, "workers": 0, "tracking_uri": uri, "progress": False}
     with pytest.raises(KeyboardInterrupt), keyboard_interrupts():
         evaluate(["greedy"], "setting_a", **args)

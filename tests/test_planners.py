@@ -15,7 +15,7 @@ import aehrl_core as ae
 from aehrl_core import hookimpl
 from aehrl_core.planning.assign import load_policy
 from aehrl_core.errors import CheckpointError, ConfigError, RegistryError
-from aehrl_core.evaluate.runner import resolve_contenders
+from aehrl_core.evaluate.contenders import resolve_contenders
 from aehrl_core.planning.planners import (FILES, PROVENANCE, Provenance, Score, describe, load_provenance, planner,
                                  planner_folder, score_from_report, ship)
 from aehrl_core.plugins import Plugins, build_plugin_manager, default_plugins

@@ -85,7 +85,7 @@ def _report(path, contenders, episodes=3, seed=0):
 
 def _contender(label, source, expected, kind="learned"):
     per_context = {m: list(expected) for m in ("expected", "normalised", "sampled", "makespan", "seconds")}
-    from aehrl_core.evaluate.runner import summarise
+    from aehrl_core.evaluate.report import summarise
 
     return {"label": label, "kind": kind, "source": source, "budget": None, "samples": 1,
             "summary": summarise(per_context), "per_context": per_context}

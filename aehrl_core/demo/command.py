@@ -37,7 +37,7 @@ from aehrl_core.demo.pool import run_jobs, stopped
 from aehrl_core.errors import AehrlError, ArgumentError
 from aehrl_core.evaluate import reading
 from aehrl_core.evaluate.compare import compare, load_reports
-from aehrl_core.evaluate.runner import machine
+from aehrl_core.evaluate.report import machine
 from aehrl_core.pictures.attention import attention_map
 from aehrl_core.pictures.mission import mission_map, timeline
 from aehrl_core.planning.planners import planner_folder

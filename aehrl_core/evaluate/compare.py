@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from aehrl_core.errors import AehrlError
-from aehrl_core.evaluate.runner import FORMAT, summarise
+from aehrl_core.evaluate.report import FORMAT, summarise
 from aehrl_core.evaluate.stats import (LEVEL, RESAMPLES, bootstrap_difference, holm, paired, seed_means,
                                        seed_stds, seed_welch, stars, welch)
 from aehrl_core.pictures.comparison import comparison_chart, pareto, search_budget

@@ -23,6 +23,7 @@ from pydantic import Field, StringConstraints
 
 from aehrl_core.config.loader import load
 from aehrl_core.domain.base import StrictModel
+from aehrl_core.durations import duration
 from aehrl_core.errors import CheckpointError
 from aehrl_core.registry import Registry
 from aehrl_core.train.run_folder import META, WEIGHTS, load_meta
@@ -124,11 +125,6 @@ def load_provenance(folder: Path) -> Provenance:
     return load(Path(folder) / PROVENANCE, Provenance)
 
 
-def _duration(seconds: float) -> str:
-    minutes = seconds / 60
-    return f"{seconds:.0f} s" if minutes < 2 else f"{minutes:.0f} min" if minutes < 120 else f"{minutes / 60:.1f} h"
-
-
 def describe(item: Planner) -> str:
     """One line: name, model, what it was trained on, command, seed, commit, time, machine, APS over greedy's."""
     meta = load_meta(item.folder)
@@ -141,7 +137,7 @@ def describe(item: Planner) -> str:
         versus = "not measured yet"
     return (f"{item.name}: {meta['model']} trained on {meta.get('setting') or meta['scenario'].get('name')} by "
             f"`{prov.command}` (seed {prov.seed}, commit {prov.commit[:10]}, "
-            f"{prov.trained.iterations} iterations in {_duration(prov.trained.seconds)} on {prov.trained.machine}); "
+            f"{prov.trained.iterations} iterations in {duration(prov.trained.seconds)} on {prov.trained.machine}); "
             f"APS / greedy's: {versus}")
 
 

@@ -15,7 +15,8 @@ from aehrl_core.config.sweep import Cell
 from aehrl_core.domain.scenario import Scenario
 from aehrl_core.errors import AehrlError
 from aehrl_core.evaluate.logging import log_evaluation
-from aehrl_core.evaluate.runner import FORMAT, evaluate
+from aehrl_core.evaluate.report import FORMAT
+from aehrl_core.evaluate.runner import evaluate
 from aehrl_core.plugins import Plugins, default_plugins
 from aehrl_core.tracking import TAG_CELL, TAG_SWEEP, Tracker
 from aehrl_core.train import run_folder as rf

@@ -9,7 +9,9 @@ from dataclasses import asdict
 import pytest
 
 from aehrl_core.evaluate.compare import compare, comparison_rows, markdown_table
-from aehrl_core.evaluate.runner import FORMAT, Contender, evaluate, summarise
+from aehrl_core.evaluate.contenders import Contender
+from aehrl_core.evaluate.report import FORMAT, summarise
+from aehrl_core.evaluate.runner import evaluate
 from helpers import EXAMPLES, run_cli
 
 

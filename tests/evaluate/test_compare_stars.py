@@ -13,7 +13,7 @@ from aehrl_core.evaluate.compare import comparison_rows, markdown_table
 
 
 def entry(values):
-    from aehrl_core.evaluate.runner import summarise
+    from aehrl_core.evaluate.report import summarise
 
     per_context = {"expected": values, "normalised": [v / 1000 for v in values], "sampled": values,
                    "makespan": [1000.0] * len(values), "seconds": [0.01] * len(values)}

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import aehrl_core as ae
-from aehrl_core.evaluate import runner
+from aehrl_core.evaluate import pool
 from aehrl_core.evaluate.runner import evaluate
 from helpers import TINY, run_cli
 
@@ -92,21 +92,21 @@ def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, ch
     out = tmp_path / "again.json"
     args = ["evaluate", checkpoint, "random", "greedy", f"local_search@{BUDGET}", "--episodes", EPISODES,
             "--seed", SEED, "--samples", SAMPLES, "--out", out, "--no-tracking", "--workers", 0, "--quiet"]
-    plan_baseline = runner._run_baseline
+    plan_baseline = pool.run_baseline
 
     def ctrl_c(scenario, name, index, seed, budget):
         if name == "greedy" and index == 2:  # RA and the learned rows done, greedy half way
             raise KeyboardInterrupt
         return plan_baseline(scenario, name, index, seed, budget)
 
-    monkeypatch.setattr(runner, "_run_baseline", ctrl_c)
+    monkeypatch.setattr(pool, "run_baseline", ctrl_c)
     stopped = run_cli(*args)
     assert stopped.returncode == 130 and "interrupted" in stopped.stderr
     parts = out.with_name(out.name + ".parts")
     kept = {(r["index"], r["expected"], r["seconds"]) for p in parts.glob("*.jsonl")
             for r in map(json.loads, p.read_text().splitlines())}
     assert len(kept) == 3 * EPISODES + 2 and not out.exists()
-    monkeypatch.setattr(runner, "_run_baseline", plan_baseline)
+    monkeypatch.setattr(pool, "run_baseline", plan_baseline)
 
     done = run_cli(*args)
     assert done.returncode == 0, done.stderr
@@ -119,18 +119,16 @@ def test_an_interrupted_evaluate_resumes_and_reports_the_same_numbers(report, ch
 
 
 def test_a_long_evaluation_says_how_long_before_it_goes_on(tmp_path, monkeypatch, capsys):
-    from aehrl_core.evaluate import runner
-
-    monkeypatch.setattr(runner, "ANNOUNCE_S", 0.0)  # any contender counts as long
+    monkeypatch.setattr(pool, "ANNOUNCE_S", 0.0)  # any contender counts as long
     timed = []
-    plan_baseline = runner._run_baseline
+    plan_baseline = pool.run_baseline
 
     def first_timed(scenario, name, index, seed, budget):
         row = plan_baseline(scenario, name, index, seed, budget)
         timed.append((name, index, row["seconds"]))
         return row
 
-    monkeypatch.setattr(runner, "_run_baseline", first_timed)
+    monkeypatch.setattr(pool, "run_baseline", first_timed)
     evaluate([f"local_search@{BUDGET}", "greedy"], "setting_a", episodes=3, seed=SEED, out=tmp_path / "e.json",
              workers=0, tracking=False, progress=False)
     lines = capsys.readouterr().err.strip().splitlines()

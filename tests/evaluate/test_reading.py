@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from aehrl_core.evaluate import reading
-from aehrl_core.evaluate.runner import summarise
+from aehrl_core.evaluate.report import summarise
 from reading_claims import disagreements
 
 LEARNED = ("WP1", "AeHRL4", "AtHRL4", "HRL4", "AtRL")

@@ -261,7 +261,7 @@ def spy_on_figure(monkeypatch) -> dict:
 
 
 def _entry(values):
-    from aehrl_core.evaluate.runner import summarise
+    from aehrl_core.evaluate.report import summarise
 
     per_context = {"expected": values, "normalised": [v / 1000 for v in values], "sampled": values,
                    "makespan": [1000.0] * len(values), "seconds": [0.01] * len(values)}
@@ -302,7 +302,8 @@ def test_compare_stores_the_chart(tmp_path):
     from dataclasses import asdict
 
     from aehrl_core.evaluate.compare import compare
-    from aehrl_core.evaluate.runner import FORMAT, Contender
+    from aehrl_core.evaluate.contenders import Contender
+    from aehrl_core.evaluate.report import FORMAT
 
     report = {"format": FORMAT, "setting": "setting_a", "episodes": 4, "seed": 0,
               "contenders": [{**asdict(Contender("RA", "baseline", "random")), **_entry([1.0, 2.0, 3.0, 4.0])},
