@@ -6,7 +6,7 @@ inspector with the best call on it who still finishes by the report time (the on
 equals), and stays onboard where the detector calls it as well or no inspector finishes in time.
 
 A baseline is registered under one name for every scenario, so a mission's own baselines are named after what
-they do, never ``greedy`` or ``local_search`` (the surveillance plugin's).
+they do, never ``greedy`` or ``local_search`` (the surveillance plugin's), and refuse a scenario they cannot plan.
 """
 
 from __future__ import annotations
@@ -17,8 +17,10 @@ import numpy as np
 
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
+from aehrl_core.errors import ArgumentError
 from aehrl_inspection import simulator as sim
 from aehrl_inspection.drones import ONBOARD_P
+from aehrl_inspection.scenario import InspectionScenario
 
 
 def sector_drones(compiled: sim.Compiled) -> list[int]:
@@ -53,6 +55,8 @@ def first_come_reviews(compiled: sim.Compiled, flight: sim.Flight) -> list[int]:
 def sectors(scenario, context: Context, *, seed: int = 0, budget: int | None = None) -> Plan:
     """The plan of the module docstring; ``seed`` and ``budget`` are unused (it makes one plan, deterministically)."""
     del seed, budget
+    if not isinstance(scenario, InspectionScenario):
+        raise ArgumentError(f"the sectors baseline plans inspection scenarios, not '{scenario.config.type}' ones")
     compiled = scenario.compile(context)
     robot = sector_drones(compiled)
     flight = sim.fly(compiled, sim.routes_for(compiled, robot))

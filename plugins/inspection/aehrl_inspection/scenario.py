@@ -54,10 +54,10 @@ class InspectionConfig(ScenarioConfig):
             for name, value in table.items():
                 if not value > 0:
                     raise LocatedValueError((key, name), f"must be positive, got {value}")
-        for n, name in enumerate(self.drone_types):
-            for key, table in (("range_m", self.range_m), ("film_s", self.film_s)):
-                if name not in table:
-                    raise LocatedValueError(("drone_types", n), f"drone type '{name}' has no {key} entry")
+        for key, table in (("range_m", self.range_m), ("film_s", self.film_s)):
+            if missing := [name for name in self.drone_types if name not in table]:
+                raise LocatedValueError((key,), f"no entry for drone type(s) {', '.join(missing)} (drone_types lists "
+                                                f"{', '.join(self.drone_types)})")
         missing = [d for d in DIFFICULTIES if d not in self.review_s]
         if missing:
             raise LocatedValueError(("review_s",), f"needs a time for {', '.join(missing)}")
@@ -143,7 +143,8 @@ class InspectionScenario:
         sampled = None
         if seed is not None:
             draws = np.random.default_rng(seed).random(len(compiled.points))
-            sampled = float(sum(pts for pts, d, p, good in zip(compiled.points, draws, reviews.p, ok) if good and d < p))
+            sampled = float(sum(pts for pts, draw, p, good in zip(compiled.points, draws, reviews.p, ok)
+                                if good and draw < p))
         humans = [h.id for h in context.humans]
         robot_of = {t: r for r, pylons in enumerate(flight.visited) for t in pylons}
         tasks = {}
@@ -179,6 +180,7 @@ class InspectionScenario:
                 ready = far / compiled.speed[r] + compiled.film_s[r]
                 if ready <= limit:
                     best = max(best, ONBOARD_P[d])
-                best = max([best, *(p[d] for p, s in zip(compiled.human_p, compiled.review_s) if ready + s[d] <= limit)])
+                best = max([best, *(p[d] for p, s in zip(compiled.human_p, compiled.review_s)
+                                    if ready + s[d] <= limit)])
             total += compiled.points[t] * best
         return total

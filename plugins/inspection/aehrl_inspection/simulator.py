@@ -130,7 +130,8 @@ class Reviews:
 
 
 def review(compiled: Compiled, flight: Flight, detect: Sequence[int]) -> Reviews:
-    """Every reached pylon's review (``detect``: 0 onboard, ``h + 1`` inspector ``h``), inspectors first come first served."""
+    """Every reached pylon's review (``detect``: 0 onboard, ``h + 1`` inspector ``h``); an inspector's queue is
+    first come, first served."""
     j = len(compiled.points)
     start: list[float | None] = [None] * j
     end: list[float | None] = [None] * j
