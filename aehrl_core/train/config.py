@@ -58,6 +58,9 @@ class PPOConfig(StrictModel):
     target_kl: float | None = Field(None, gt=0)  #: stop an iteration's epochs early above this KL
     validate_every: int = Field(10, ge=1)  #: iterations between validations (and checkpoints)
     validation_contexts: int = Field(64, ge=1)
+    #: each iteration samples the next one's plans before its update, so the simulator workers score them while this
+    #: process learns (one update of policy lag, which PPO's ratio corrects); off: sample, simulate, update in turn
+    lookahead: bool = True
     workers: int = Field(2, ge=0, le=256)  #: simulator processes (0: simulate in this process)
     threads: int = Field(2, ge=1, le=256)  #: torch intra-op threads
     imitation: ImitationConfig = ImitationConfig()  #: the first iterations learn a teacher's plans

@@ -12,7 +12,7 @@ import os
 import signal
 import sys
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,8 +58,10 @@ def _exit_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _init(config: dict, parent: int) -> None:
+def _init(config: dict, parent: int, nice: int = 0) -> None:
     _exit_with_parent(parent)
+    if nice:
+        os.nice(nice)
     _WORKER["scenario"] = rebuild_scenario(config, default_plugins())
     _WORKER["cache"] = {}
 
@@ -110,6 +112,26 @@ def worker_scenario() -> Scenario:
     return _WORKER["scenario"]
 
 
+class Pending:
+    """Work handed to the workers (:meth:`Scorer.submit`) and not yet waited for: :meth:`result` waits for it and
+    gives one result per item, in the items' order, however the workers shared them."""
+
+    def __init__(self, size: int, chunks: int, futures: list[Future] | None, local: Callable[[], list] | None
+                 ) -> None:
+        self.size, self.chunks, self._futures, self._local = size, chunks, futures, local
+        self._out: list | None = None
+
+    def result(self) -> list:
+        if self._out is None:
+            if self._futures is None:
+                self._out = self._local()
+            else:
+                self._out = [None] * self.size
+                for n, future in enumerate(self._futures):
+                    self._out[n::self.chunks] = future.result()
+        return self._out
+
+
 class Scorer:
     """Scores batches of plans, in ``workers`` spawned processes (0: in this process)."""
 
@@ -119,27 +141,39 @@ class Scorer:
         self.pool = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            initargs = (scenario.config.model_dump(mode="json"), os.getpid())
+            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), int(os.environ.get("AEHRL_WORKER_NICE", "0")))
             self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
-        return self.map(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+        return self.score_later(jobs).result()
 
     def references(self, keys: Sequence[ContextKey], name: str) -> list[Reference]:
         """The baseline ``name``'s plan and its outcome for each context (docs/model.md §6.7), in the workers."""
-        items = [(k, name) for k in keys]
-        return self.map(_reference_work, items, local=lambda chunk: _references(self.scenario, self.cache, chunk))
+        return self.references_later(keys, name).result()
 
     def map(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> list:
         """``work`` over ``items`` split among the workers (one result per item, in order); ``local``
         does the same in this process, without workers or for a single item."""
+        return self.submit(work, items, local=local).result()
+
+    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> Pending:
+        """:meth:`map` started in the workers and not waited for: this process goes on while they work, and
+        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``."""
+        items = list(items)
         if self.pool is None or len(items) < 2:
-            return local(list(items))
-        chunks = [list(items[n::self.workers]) for n in range(self.workers)]
-        out: list = [None] * len(items)
-        for n, chunk in enumerate(self.pool.map(work, chunks)):
-            out[n::self.workers] = chunk
-        return out
+            return Pending(len(items), 1, None, lambda: local(items))
+        chunks = [items[n::self.workers] for n in range(self.workers)]
+        return Pending(len(items), self.workers, [self.pool.submit(work, chunk) for chunk in chunks], None)
+
+    def score_later(self, jobs: Sequence[Job]) -> Pending:
+        """:meth:`score` started in the workers, not waited for (:meth:`submit`)."""
+        return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+
+    def references_later(self, keys: Sequence[ContextKey], name: str) -> Pending:
+        """:meth:`references` started in the workers, not waited for (:meth:`submit`)."""
+        items = [(k, name) for k in keys]
+        return self.submit(_reference_work, items,
+                           local=lambda chunk: _references(self.scenario, self.cache, chunk))
 
     def close(self) -> None:
         if self.pool is not None:

@@ -6,6 +6,15 @@ score. Advantages come from the per-option value heads (the paper) or the shared
 of the N plans; then ``epochs`` passes of shuffled minibatches of the clipped surrogate, entropy
 bonus and value loss, with gradient clipping and a learning-rate schedule.
 
+With ``lookahead`` (the default) both cores stay busy: an iteration samples the *next* iteration's plans and
+hands them to the simulator workers before it learns from its own, so the workers simulate while this process
+updates the policy (IMPALA's and Sample Factory's one-step policy lag: the next plans come from the policy before
+this update, and PPO's ratio to the policy that sampled them corrects for it). The schedule is fixed, never a race:
+the iteration before a validation does not look ahead (a checkpoint then holds no plans in flight), and a snapshot
+between validations saves the plans in flight, which a resumed run simulates again; the same seed gives the same
+curve. With a reference and a context pool, the reference plans of the batch after next are computed in the
+workers meanwhile too.
+
 Seeds are threaded: one ``SeedSequence(seed)`` spawns the sampling ``torch.Generator``, the numpy
 minibatch shuffler, the sampled-reward seeds and the team-size draws; contexts are ``("train", seed, n)`` of
 the stream.
@@ -33,7 +42,7 @@ from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.contexts import RunContexts, cached
 from aehrl_core.train.imitation import Imitation
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
-from aehrl_core.train.rollout import Job, Scorer
+from aehrl_core.train.rollout import Job, Pending, Scorer
 
 
 @dataclass
@@ -67,6 +76,21 @@ class Rollout:
             return policy(self.contexts, out.actions, repeat=self.samples, plans=out.plans)
         plans = [None if p is None else p.index(idx) for p in out.plans] if out.plans else None
         return policy(self.plans.index(idx), {f: a[idx] for f, a in out.actions.items()}, plans=plans)
+
+
+@dataclass
+class Sampled:
+    """One iteration's plans, sampled and handed to the simulator workers (``scores`` pending): what PPO's update
+    learns from once the scores are in. ``seeds``: per context, its plans' reward seeds (``reward: sampled``).
+
+    Shapes: contexts (B contexts); out.actions[field] (B * N, j)."""
+
+    iteration: int
+    keys: list
+    contexts: ContextBatch
+    out: PolicyOut
+    seeds: list[list[int]] | None
+    scores: Pending
 
 
 def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
@@ -104,6 +128,8 @@ class PPOTrainer:
         self.iterations_done = 0
         self._references: dict = {}  #: per context key, the hierarchy's reference plan (docs/model.md §6.7)
         self._rows: dict = {}  #: per context key of a pool, its row of the batch
+        self._computing: dict = {}  #: per context key, its reference plan being computed in the workers
+        self._ahead: Sampled | None = None  #: the next iteration's plans, sampled and being simulated
         self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
@@ -127,16 +153,57 @@ class PPOTrainer:
         if not self.policy.has_reference:
             return ContextBatch.from_contexts(self.scenario, contexts)
         name = self.policy.config.reference
-        refs = cached(self._references, keys, lambda todo: self.scorer.references(todo, name))
+        refs = cached(self._references, keys, lambda todo: self._computed(todo, name))
         return self.policy.batch(contexts, refs)
 
-    def _rewards(self, keys, choices, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(reward, expected-or-sampled score, makespan) per plan."""
-        sampled = self.config.reward == "sampled"
-        jobs = [Job(k, choices[n * samples:(n + 1) * samples],
-                    self.sample_seeds.integers(0, 2**31, samples).tolist() if sampled else None)
-                for n, k in enumerate(keys)]
-        scored = [r for job in self.scorer.score(jobs) for r in job]
+    def _computed(self, keys, name: str) -> list:
+        """The reference plans of ``keys``: those :meth:`_prefetch` handed to the workers, and the rest computed now."""
+        todo = [k for k in keys if k not in self._computing]
+        now = dict(zip(todo, self.scorer.references(todo, name))) if todo else {}
+        for k in keys:
+            if k in self._computing:
+                pending, n = self._computing.pop(k)
+                now[k] = pending.result()[n]
+        return [now[k] for k in keys]
+
+    def _prefetch(self, it: int) -> None:
+        """Hand the reference plans of iteration ``it``'s pool contexts that have none yet to the workers."""
+        if not (self.policy.has_reference and self.config.context_pool) or it >= self.config.iterations:
+            return
+        keys = [k for k in dict.fromkeys(self.contexts(it)[0]) if k not in self._rows and k not in self._computing]
+        if keys:
+            pending = self.scorer.references_later(keys, self.policy.config.reference)
+            self._computing.update((k, (pending, n)) for n, k in enumerate(keys))
+
+    def sample(self, it: int) -> Sampled:
+        """Iteration ``it``'s plans: ``samples_per_context`` of each of its contexts from the policy as it is, handed
+        to the simulator workers (reward seeds drawn here for ``reward: sampled``)."""
+        n = self.config.samples_per_context
+        keys, contexts = self.contexts(it)
+        unique = self.batch(keys, contexts).to(self.device)
+        self.policy.eval()
+        with torch.no_grad():
+            out = self.policy(unique, repeat=n, generator=self.generator)
+        seeds = [self.sample_seeds.integers(0, 2**31, n).tolist() for _ in keys] \
+            if self.config.reward == "sampled" else None
+        return self._simulated(it, keys, unique, out, seeds)
+
+    def _simulated(self, it: int, keys, unique: ContextBatch, out: PolicyOut, seeds) -> Sampled:
+        n = self.config.samples_per_context
+        choices = self.policy.choices(out.actions)
+        jobs = [Job(k, choices[c * n:(c + 1) * n], None if seeds is None else seeds[c]) for c, k in enumerate(keys)]
+        return Sampled(it, keys, unique, out, seeds, self.scorer.score_later(jobs))
+
+    def looks_ahead(self, it: int) -> bool:
+        """Whether iteration ``it`` samples the next one's plans before its update: with ``lookahead``, unless the
+        next is past the end, a warm-start one, or validates after it (a checkpoint holds no plans in flight)."""
+        cfg = self.config
+        return cfg.lookahead and it + 1 < cfg.iterations and it + 1 >= cfg.imitation.iterations \
+            and (it + 1) % cfg.validate_every != 0
+
+    def _rewards(self, sampled: Sampled) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(reward, expected-or-sampled score, makespan) per plan, once the workers have scored them."""
+        scored = [r for job in sampled.scores.result() for r in job]
         score, makespan = np.array([r.score for r in scored]), np.array([r.makespan for r in scored])
         reward = score if self.config.reward == "expected" else score / np.array([r.total for r in scored])
         return reward, score, makespan
@@ -147,18 +214,20 @@ class PPOTrainer:
         for group in self.optimizer.param_groups:
             group["lr"] = cfg.lr * _lr_factor(cfg, it)
         t0 = time.perf_counter()
-        keys, contexts = self.contexts(it)
         if self.imitation is not None and it < cfg.imitation.iterations:  # the warm start
+            keys, contexts = self.contexts(it)
             m = self.imitation.iteration(self, keys, contexts)
             self.iterations_done += 1
             return {**m, "lr": self.optimizer.param_groups[0]["lr"], "entropy_coef": self.entropy_coef()}
         n = cfg.samples_per_context
-        unique = self.batch(keys, contexts).to(self.device)
-        policy.eval()
-        with torch.no_grad():
-            roll = policy(unique, repeat=n, generator=self.generator)
+        sampled, self._ahead = (self._ahead, None) if self._ahead is not None else (self.sample(it), None)
+        assert sampled.iteration == it, (sampled.iteration, it)
+        if self.looks_ahead(it):  # the workers simulate the next plans while this process learns from these
+            self._ahead = self.sample(it + 1)
+            self._prefetch(it + 2)
         t1 = time.perf_counter()
-        reward, score, makespan = self._rewards(keys, policy.choices(roll.actions), n)
+        keys, unique, roll = sampled.keys, sampled.contexts, sampled.out
+        reward, score, makespan = self._rewards(sampled)
         t2 = time.perf_counter()
         rewards = torch.as_tensor(reward, dtype=torch.float32, device=self.device)
         n_opt = len(policy.options)
@@ -320,7 +389,16 @@ class PPOTrainer:
                 "torch_rng": self.generator.get_state(), "iteration": self.iterations_done,
                 "numpy_rng": json.dumps({"shuffle": self.shuffle.bit_generator.state,
                                          "samples": self.sample_seeds.bit_generator.state}),
-                **({"imitation": self.imitation.state_dict()} if self.imitation is not None else {})}
+                **({"imitation": self.imitation.state_dict()} if self.imitation is not None else {}),
+                **({"ahead": self._ahead_state()} if self._ahead is not None else {})}
+
+    def _ahead_state(self) -> dict:
+        """The plans in flight (:attr:`_ahead`): what the policy sampled and the reward seeds; a resume simulates
+        them again (the scores depend on the plans and seeds alone)."""
+        a = self._ahead
+        return {"iteration": a.iteration, "actions": dict(a.out.actions), "logp": list(a.out.logp),
+                "entropy": list(a.out.entropy), "values": a.out.values,
+                **({"seeds": torch.tensor(a.seeds, dtype=torch.int64)} if a.seeds is not None else {})}
 
     def load_state_dict(self, state: dict) -> None:
         self.policy.load_state_dict(state["model"])
@@ -332,3 +410,11 @@ class PPOTrainer:
         self.sample_seeds.bit_generator.state = rngs["samples"]
         if self.imitation is not None and "imitation" in state:
             self.imitation.load_state_dict(state["imitation"])
+        self._ahead = None
+        if "ahead" in state:
+            a = state["ahead"]
+            it = int(a["iteration"])
+            keys, contexts = self.contexts(it)
+            out = PolicyOut(dict(a["actions"]), list(a["logp"]), list(a["entropy"]), a["values"])
+            seeds = a["seeds"].tolist() if "seeds" in a else None
+            self._ahead = self._simulated(it, keys, self.batch(keys, contexts).to(self.device), out, seeds)
