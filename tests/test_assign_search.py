@@ -124,7 +124,7 @@ def test_assign_many_decodes_the_copies_of_every_context_in_one_batch(contexts, 
 
 
 def test_local_search_starts_from_the_given_plans(setting_a, contexts, policy):
-    from aehrl_surveillance.baselines import local_search
+    from aehrl_surveillance.local_search import local_search
 
     context = contexts[0]
     start = setting_a.check(policy.assign(context), context).choice

@@ -17,7 +17,8 @@ import aehrl_core as ae
 from aehrl_core.baselines.random import random_plan
 from aehrl_core.domain.context import Context
 from aehrl_core.plugins import default_plugins
-from aehrl_surveillance.baselines import PACES, greedy, local_search
+from aehrl_surveillance.greedy import PACES, greedy
+from aehrl_surveillance.local_search import local_search
 
 
 @pytest.fixture(scope="module")

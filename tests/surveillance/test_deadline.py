@@ -14,7 +14,9 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.domain.context import Context
-from aehrl_surveillance.baselines import FIELDS, Team, _detections, greedy, greedy_choices, local_search
+from aehrl_surveillance.greedy import _detections, greedy, greedy_choices
+from aehrl_surveillance.local_search import local_search
+from aehrl_surveillance.team import FIELDS, Team
 
 
 @pytest.mark.parametrize("letter", ["a", "b", "c"])

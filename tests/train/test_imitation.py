@@ -140,7 +140,7 @@ def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and
                         "polish_from": 1, "polish_samples": 3, "cache": str(tmp_path / "teacher")})
     first = trainer.iteration()
     assert "imitation/start_score_mean" not in first and all(job[4] is None for job, _ in asked[0])
-    import aehrl_surveillance.baselines as baselines
+    import aehrl_surveillance.local_search as baselines
 
     monkeypatch.setattr(baselines, "starts", lambda *a, **k: (_ for _ in ()).throw(AssertionError("structured")))
     second = trainer.iteration()  # searched from the policy's plans alone: the structured starts are never asked
@@ -156,12 +156,13 @@ def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and
 
 
 def test_local_search_without_its_structured_starts_anneals_from_the_given_plan_alone(monkeypatch):
-    import aehrl_surveillance.baselines as baselines
+    import aehrl_surveillance.local_search as baselines
+    from aehrl_surveillance.greedy import greedy
 
     scenario = ae.load_scenario("setting_a")
     context = scenario.context("evaluation", 0, 0)
     compiled = scenario.compile(context)
-    start = scenario.check(baselines.greedy(scenario, context), context).choice
+    start = scenario.check(greedy(scenario, context), context).choice
     monkeypatch.setattr(baselines, "starts", lambda *a, **k: (_ for _ in ()).throw(AssertionError("structured")))
     plan = baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start], structured=False)
     got = scenario.check(plan, context).choice

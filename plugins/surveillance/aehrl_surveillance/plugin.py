@@ -5,8 +5,9 @@ from __future__ import annotations
 from importlib.resources import files
 
 from aehrl_core import hookimpl
-from aehrl_surveillance.baselines import greedy, local_search
+from aehrl_surveillance.greedy import greedy
 from aehrl_surveillance.human import PaperHumanModel
+from aehrl_surveillance.local_search import local_search
 from aehrl_surveillance.robots import UAV, UGV
 from aehrl_surveillance.routes import nearest_neighbour
 from aehrl_surveillance.scenario import SurveillanceScenario

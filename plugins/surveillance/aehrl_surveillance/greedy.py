@@ -1,4 +1,4 @@
-"""Non-learning baselines of the surveillance scenario: a constructive greedy and a local search.
+"""The surveillance scenario's constructive greedy, and the structured plans local search starts from.
 
 Both read the scenario's own model -- robot tables, image tables and the human model's success
 function -- off the compiled context, and return a :class:`Plan` with default routes.
@@ -19,83 +19,20 @@ objective's, unchanged.
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Iterator
 
 import numpy as np
 
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
 from aehrl_surveillance.fields import CAPTURE, DETECT, NAV
-from aehrl_surveillance.simulator import CompiledContext, Outcome, expected_score
+from aehrl_surveillance.robots import CAPTURE_S, P_RC, T_BAR
+from aehrl_surveillance.simulator import Outcome, expected_score
+from aehrl_surveillance.team import FIELDS, HO, LO, Choice, Team
 
-FIELDS = ("robot", "nav", "capture", "detect")
-RoutePlanner = Callable[[Sequence[Sequence[float]], Sequence[int], int], list[int]]
-Choice = dict[str, np.ndarray]  #: index arrays per field (the IndexedPlan convention)
 #: workload the greedy paces each classifier to (the ideal band is [0.45, 0.65)); one plan each
 PACES = (0.5, 0.6, 0.7)
-DEFAULT_BUDGET = 8000
-LO, HO = 0, 2  #: operator tiers
-
-
-class Team:
-    """What the heuristics read off a compiled context: strengths, tiers, robots, geometry."""
-
-    def __init__(self, compiled: CompiledContext, scenario) -> None:
-        self.c, self.scenario = compiled, scenario
-        self.route_planner: RoutePlanner = scenario.route_planner
-        self.deadline: float | None = scenario.config.deadline_s  #: classifications ending later score 0
-        ctx = compiled.context
-        self.k, self.i, self.j = len(ctx.humans), len(ctx.robots), len(ctx.tasks)
-        self.tier = np.array(compiled.operator_tier)
-        self.diff = np.array(compiled.difficulty)
-        self.points = np.array(compiled.points)
-        self.xy = np.array([[t.x, t.y] for t in ctx.tasks], dtype=float)
-        self.base_xy = np.asarray(ctx.base, dtype=float)
-        #: classification strength: P - 1/2 at full factors, for a mid-length job
-        self.strength = np.array([self.p_human(h, 60.0, 0.0, 0.0) - 0.5 for h in range(self.k)])
-        self.by_strength = np.argsort(-self.strength, kind="stable")
-        self.memo: dict = {}  #: detections already worked out, by (quality, pace, capturer)
-
-    def p_human(self, h: int, t_bar: float, start: float, load: float, pace: float = 0.55) -> float:
-        """The human model's P for a job of ``t_bar`` starting at ``start`` after ``load`` busy seconds, paced."""
-        s = max(start, 300.0)
-        return self.c.success(h, s, [s - 300.0 * pace], [s], load, t_bar)
-
-    def quality(self, r: int, capturer: int) -> int:
-        """Image quality index of robot ``r`` when ``capturer`` (-1: auto) co-controls the capture."""
-        return self.c.qualities[r][1 if capturer < 0 else self.tier[capturer]]
-
-    def speed(self, r: int, driver: int) -> float:
-        return self.c.speeds[r][1 if driver < 0 else self.tier[driver]]
-
-    def route(self, tasks: list[int]) -> list[int]:
-        """The visiting order the scenario's route planner gives ``tasks``."""
-        return self.route_planner(self.c.dist, tasks, self.c.base)
-
-    def legs(self, route: list[int]) -> list[float]:
-        """Lengths of the legs to each task of ``route`` from the base (the return leg excluded)."""
-        here, out = self.c.base, []
-        for t in route:
-            out.append(self.c.dist[here][t])
-            here = t
-        return out
-
-    def simulate(self, choice: Choice) -> tuple[Outcome, list[list[int]]]:
-        """The kinematic simulation of ``choice`` with every record, and its routes (the scenario's own)."""
-        return self.scenario.run(self.c, choice, fidelity="kinematic", record=True)
-
-    def sectors(self, tasks: list[int], robots: list[int], offset: float = 0.0) -> dict[int, int]:
-        """Split ``tasks`` into equal angular sectors around the base, one per robot."""
-        d = self.xy[tasks] - self.base_xy
-        angle = (np.arctan2(d[:, 1], d[:, 0]) + offset) % (2 * math.pi)
-        order = np.argsort(angle, kind="stable")
-        return {tasks[t]: robots[n * len(robots) // len(tasks)] for n, t in enumerate(order)}
-
-
-# -- greedy -----------------------------------------------------------------------------------
 
 
 def _capturer(team: Team) -> int:
@@ -363,111 +300,3 @@ def starts(team: Team, offset: float = 0.0) -> Iterator[Choice]:
         choice = pattern_choice(team, *pattern)
         if choice is not None:
             yield choice
-
-
-# -- local search -----------------------------------------------------------------------------
-
-
-class Budget:
-    """Counted simulations of one compiled context; every simulation the search makes goes through here."""
-
-    def __init__(self, scenario, compiled: CompiledContext, calls: int) -> None:
-        self.scenario, self.compiled, self.left = scenario, compiled, calls
-
-    def __call__(self, choice: Choice) -> float:
-        assert self.left > 0, "simulation budget spent"
-        self.left -= 1
-        return self.scenario.expected(self.compiled, choice)[0]
-
-
-#: move mix of the annealing: (one value, a value copied from another task, a swap of two tasks'
-#: values, one field of all of a robot's tasks, one field of a few random tasks)
-MOVES = (0.3, 0.3, 0.2, 0.1, 0.1)
-
-
-def _propose(cur: list[np.ndarray], team: Team, rng: np.random.Generator,
-             moves: tuple[float, ...]) -> tuple[int, np.ndarray, np.ndarray]:
-    """A random small change: ``(field, task indices, their new values)``."""
-    j = team.j
-    size = (team.i, team.k + NAV.offset, team.k + CAPTURE.offset, team.k + DETECT.offset)
-    f = int(rng.integers(4))
-    move = int(np.searchsorted(np.cumsum(moves), rng.random() * sum(moves), side="right"))
-    if move == 0:
-        idx = rng.integers(j, size=1)
-        return f, idx, rng.integers(size[f], size=1)
-    if move == 1:
-        return f, rng.integers(j, size=1), cur[f][rng.integers(j, size=1)]
-    if move == 2:
-        idx = rng.integers(j, size=2)
-        return f, idx, cur[f][idx[::-1]]
-    if move == 3:
-        f = 1 + int(rng.integers(3))
-        idx = np.flatnonzero(cur[0] == rng.integers(team.i))
-    else:
-        idx = rng.choice(j, size=min(j, int(rng.integers(2, 6))), replace=False)
-    return f, idx, np.full(len(idx), rng.integers(size[f]))
-
-
-def anneal(evaluate: Budget, team: Team, start: Choice, score: float, rng: np.random.Generator, *,
-           t_start: float = 1.0, t_end: float = 0.05, moves: tuple[float, ...] = MOVES) -> tuple[float, Choice]:
-    """Simulated annealing from ``start`` (scored ``score``) until the budget is spent; the best plan seen.
-
-    The temperature falls geometrically from ``t_start`` to ``t_end`` points over the budget.
-    """
-    cur = [start[f].copy() for f in FIELDS]
-    best, best_arrays = score, [a.copy() for a in cur]
-    total = max(1, evaluate.left)
-    idle = 0
-    while evaluate.left > 0 and idle < 10_000:  # a plan with nothing to change ends the search
-        temp = t_start * (t_end / t_start) ** (1.0 - evaluate.left / total)
-        f, idx, new = _propose(cur, team, rng, moves)
-        old = cur[f][idx].copy()
-        if np.array_equal(old, new):
-            idle += 1
-            continue
-        idle = 0
-        cur[f][idx] = new
-        s = evaluate(dict(zip(FIELDS, cur)))
-        if s >= score or rng.random() < math.exp((s - score) / temp):
-            score = s
-            if s > best:
-                best, best_arrays = s, [a.copy() for a in cur]
-        else:
-            cur[f][idx] = old
-    return best, dict(zip(FIELDS, best_arrays))
-
-
-def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET,
-                 start_plans: Sequence[Choice] = (), structured: bool = True) -> Plan:
-    """Simulated annealing from the best start; ``budget`` simulations in all (default 8000).
-
-    At most an eighth of the budget (at least one call) scores the starts: ``start_plans`` (index
-    arrays, e.g. a learned policy's plans) first, then the structured ones (:func:`starts`) unless
-    ``structured`` is false; the rest anneals from the best of them. The result is never worse than
-    the first start scored.
-    """
-    budget = DEFAULT_BUDGET if budget is None else int(budget)
-    if budget < 1:
-        raise ValueError(f"local_search needs a budget of at least 1 simulation, got {budget}")
-    rng = np.random.default_rng(seed)
-    compiled = scenario.compile(context)
-    team = Team(compiled, scenario)
-    evaluate = Budget(scenario, compiled, budget)
-    seen: set[bytes] = set()
-    best, best_choice = -math.inf, None
-    given = ({f: np.asarray(c[f], dtype=np.int64) for f in FIELDS} for c in start_plans)
-    if not structured and not start_plans:
-        raise ValueError("local_search without its structured starts needs start_plans")
-    for choice in itertools.chain(given, starts(team) if structured else ()):
-        key = b"".join(choice[f].tobytes() for f in FIELDS)
-        if key in seen:
-            continue
-        if len(seen) >= max(1, budget // 8):
-            break
-        seen.add(key)
-        s = evaluate(choice)
-        if s > best:
-            best, best_choice = s, choice
-    assert best_choice is not None
-    best, choice = anneal(evaluate, team, best_choice, best, rng)
-    return scenario.plan_from_indices(context, choice)
