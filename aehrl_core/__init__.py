@@ -20,6 +20,7 @@ from aehrl_core.api import (  # noqa: E402
 )
 from aehrl_core.errors import AehrlError, ConfigError, PlanError  # noqa: E402
 from aehrl_core.markers import hookimpl  # noqa: E402
+from aehrl_core.planning.decoding import Decoding  # noqa: E402
 from aehrl_core.plugins import Plugins, build_plugin_manager  # noqa: E402
 from aehrl_core.version import __version__  # noqa: E402
 
@@ -38,8 +39,9 @@ def train_model(hierarchy=None, scenario="setting_a", **kwargs):
 
     return _train(hierarchy, scenario, **kwargs)
 
-__all__ = ["AehrlError", "ConfigError", "PlanError", "__version__", "baseline", "dump_data", "generate",
-           "hookimpl", "load_context", "load_plan", "load_policy", "load_scenario", "simulate", "train_model"]
+__all__ = ["AehrlError", "ConfigError", "Decoding", "PlanError", "__version__", "baseline", "dump_data",
+           "generate", "hookimpl", "load_context", "load_plan", "load_policy", "load_scenario", "simulate",
+           "train_model"]
 
 
 def _register_envs() -> None:

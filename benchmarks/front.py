@@ -30,7 +30,7 @@ import numpy as np
 import torch
 
 import aehrl_core as ae
-from aehrl_core.planning.assign import parse_contender
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.domain.streams import plan_seed
 from aehrl_core.planning.search import guided
 
@@ -47,10 +47,9 @@ def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int
         return out
     policy = ae.load_policy(run, scenario=scenario)
     for suffix in suffixes:
-        named = parse_contender(run + suffix)
-        settings = {k: v for k, v in named._asdict().items() if k != "run"}
+        decoding = Decoding.parse(suffix)
         out[f"{policy.name}{suffix}" if suffix else f"{policy.name}, one pass"] = \
-            lambda c, n, s=settings: policy.assign(c, seed=n, **s)
+            lambda c, n, d=decoding: policy.assign(c, d, seed=n)
     for budget in controls:
         for label, kwargs in (("random order", {"order": "random"}),
                               ("random order from the reference", {"order": "random", "start": "reference"})):

@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 import aehrl_core as ae
-from aehrl_core.planning.assign import parse_contender
+from aehrl_core.planning.decoding import Decoding
 
 
 def plan_all(planner, scenario, contexts) -> tuple[np.ndarray, np.ndarray, float]:
@@ -37,15 +37,13 @@ def plan_all(planner, scenario, contexts) -> tuple[np.ndarray, np.ndarray, float
     return np.array(scores), np.array(makespans), seconds / len(contexts)
 
 
-def plan_learned(policy, scenario, contexts, named, chunk: int) -> tuple[np.ndarray, np.ndarray, float]:
-    settings = {"samples": named.samples, "augment": named.augment, "polish": named.polish,
-                "passes": named.passes, "best": named.best}
-    policy.assign_many(contexts[:1], **settings)  # warm-up: torch's first calls pick kernels
+def plan_learned(policy, scenario, contexts, decoding: Decoding, chunk: int) -> tuple[np.ndarray, np.ndarray, float]:
+    policy.assign_many(contexts[:1], decoding)  # warm-up: torch's first calls pick kernels
     scores, makespans, seconds = [], [], 0.0
     for start in range(0, len(contexts), chunk):
         part = contexts[start:start + chunk]
         t0 = time.perf_counter()
-        plans = policy.assign_many(part, **settings)
+        plans = policy.assign_many(part, decoding)
         seconds += time.perf_counter() - t0
         for context, plan in zip(part, plans):
             result = scenario.simulate(context, plan)
@@ -80,8 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = [("greedy", greedy, greedy_ms, greedy_s)]
     policy = ae.load_policy(args.run, scenario=scenario)
     for suffix in args.contenders:
-        named = parse_contender(args.run.rstrip("/") + suffix)
-        scores, makespans, seconds = plan_learned(policy, scenario, contexts, named, args.chunk)
+        scores, makespans, seconds = plan_learned(policy, scenario, contexts, Decoding.parse(suffix), args.chunk)
         rows.append((f"{policy.name}{suffix or ' (1 pass, raw)'}", scores, makespans, seconds))
     head = f"{'contender':<34} {'APS':>7} {'x greedy':>8} {'makespan':>8} {'ms/plan':>9} {'LS time /':>9}"
     print(head + (f" {'x LS@' + str(args.budget) + f' ({m})':>14}" if m else ""))

@@ -14,9 +14,9 @@ import pytest
 import torch
 
 import aehrl_core as ae
-from aehrl_core.planning.assign import (SYMMETRIES, ContenderName, Transform, TrainedPolicy, map_back, parse_contender,
-                               transform_context, transforms)
 from aehrl_core.errors import ArgumentError
+from aehrl_core.planning.assign import SYMMETRIES, Transform, TrainedPolicy, map_back, transform_context, transforms
+from aehrl_core.planning.decoding import ContenderName, Decoding
 from helpers import ROOT, assert_one_line_error, run_cli
 
 
@@ -105,22 +105,22 @@ def test_defaults_are_todays_greedy_plan(setting_a, contexts, policy, network):
         actions = network[1](ContextBatch.from_contexts(setting_a, contexts), greedy=True).actions
     greedy = network[1].plans(contexts, actions)
     assert policy.assign_many(contexts) == greedy
-    assert policy.assign(contexts[0], augment=1, samples=1, polish=0, seed=3) == greedy[0]
+    assert policy.assign(contexts[0], Decoding(augment=1, samples=1, polish=0), seed=3) == greedy[0]
 
 
 def test_the_hybrid_is_never_worse_than_its_greedy_plan_and_is_deterministic(setting_a, contexts, policy):
     context = contexts[0]
     greedy = _score(setting_a, context, policy.assign(context))
-    augmented = policy.assign(context, augment=9, samples=2, seed=1)
-    hybrid = policy.assign(context, augment=9, samples=2, polish=30, seed=1)
+    augmented = policy.assign(context, Decoding(augment=9, samples=2), seed=1)
+    hybrid = policy.assign(context, Decoding(augment=9, samples=2, polish=30), seed=1)
     assert _score(setting_a, context, augmented) >= greedy
     assert _score(setting_a, context, hybrid) >= _score(setting_a, context, augmented)
-    assert policy.assign(context, augment=9, samples=2, polish=30, seed=1) == hybrid
+    assert policy.assign(context, Decoding(augment=9, samples=2, polish=30), seed=1) == hybrid
 
 
 def test_assign_many_decodes_the_copies_of_every_context_in_one_batch(contexts, policy):
-    many = policy.assign_many(contexts, augment=3, seed=2)
-    assert many == [policy.assign(c, augment=3, seed=2) for c in contexts]  # greedy copies: batch-independent
+    many = policy.assign_many(contexts, Decoding(augment=3), seed=2)
+    assert many == [policy.assign(c, Decoding(augment=3), seed=2) for c in contexts]  # greedy copies: batch-independent
 
 
 def test_local_search_starts_from_the_given_plans(setting_a, contexts, policy):
@@ -146,10 +146,10 @@ def _off(context, area, base):
 def test_symmetries_that_change_the_mission_are_refused(contexts, policy, area, base, why):
     context = ae.load_context(_off(contexts[0], area, base))
     with pytest.raises(ArgumentError, match="would change this mission") as info:
-        policy.assign(context, augment=2)
+        policy.assign(context, Decoding(augment=2))
     assert why in str(info.value) and "\n" not in str(info.value)
     assert policy.assign(context) is not None  # greedy alone and permutations are always allowed
-    assert policy.assign(context, augment=3, symmetries=False, seed=1) is not None
+    assert policy.assign(context, Decoding(augment=3, symmetries=False), seed=1) is not None
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
@@ -160,8 +160,10 @@ def test_symmetries_that_change_the_mission_are_refused(contexts, policy, area, 
     ({"augment": True}, "augment must be at least 1, got True"),
 ])
 def test_bad_settings_are_refused(contexts, policy, kwargs, message):
+    settings = dict(kwargs)
+    seed = settings.pop("seed", 0)
     with pytest.raises(ArgumentError, match=message):
-        policy.assign(contexts[0], **kwargs)
+        policy.assign(contexts[0], Decoding(**settings), seed=seed)
 
 
 @pytest.fixture(scope="module")
@@ -184,7 +186,7 @@ def test_the_cli_and_the_api_give_the_same_plan(tmp_path, contexts, checkpoint):
     proc = run_cli("assign", checkpoint, ctx, "--augment", "9", "--samples", "2", "--polish", "20", "--seed", "4",
                    "--out", tmp_path / "plan.json")
     assert proc.returncode == 0, proc.stderr
-    api = ae.load_policy(checkpoint).assign(ctx, augment=9, samples=2, polish=20, seed=4)
+    api = ae.load_policy(checkpoint).assign(ctx, Decoding(augment=9, samples=2, polish=20), seed=4)
     assert json.loads((tmp_path / "plan.json").read_text()) == json.loads(json.dumps(api.to_data()))
 
 
@@ -202,12 +204,13 @@ def test_the_cli_refuses_bad_settings_in_one_line(tmp_path, contexts, checkpoint
 
 
 @pytest.mark.parametrize(("name", "parsed"), [
-    ("runs/aehrl4", ContenderName("runs/aehrl4", 1, 1, 0)),
-    ("runs/aehrl4+aug8+polish1000", ContenderName("runs/aehrl4", 8, 1, 1000)),
-    ("a/b/AeHRL4-setting_a-s0+polish50+samples4+aug16", ContenderName("a/b/AeHRL4-setting_a-s0", 16, 4, 50)),
+    ("runs/aehrl4", ContenderName("runs/aehrl4")),
+    ("runs/aehrl4+aug8+polish1000", ContenderName("runs/aehrl4", Decoding(augment=8, polish=1000))),
+    ("a/b/AeHRL4-setting_a-s0+polish50+samples4+aug16",
+     ContenderName("a/b/AeHRL4-setting_a-s0", Decoding(augment=16, samples=4, polish=50))),
 ])
 def test_contender_names_parse(name, parsed):
-    assert parse_contender(name) == parsed
+    assert ContenderName.parse(name) == parsed
 
 
 @pytest.mark.parametrize(("name", "fragment"), [
@@ -219,7 +222,7 @@ def test_contender_names_parse(name, parsed):
 ])
 def test_bad_contender_names_are_refused_in_one_line(name, fragment):
     with pytest.raises(ArgumentError) as info:
-        parse_contender(name)
+        ContenderName.parse(name)
     assert fragment in str(info.value) and "\n" not in str(info.value)
 
 
@@ -231,8 +234,8 @@ def test_evaluate_takes_a_learned_contender_with_test_time_settings(tmp_path, se
 
     hybrid = f"{checkpoint}+aug2+polish20"
     contenders = resolve_contenders([hybrid, str(checkpoint)], setting_a.plugins)
-    assert [(c.label, c.augment, c.samples, c.polish) for c in contenders] == [
-        ("AeHRL4+aug2+polish20", 2, 1, 20), ("AeHRL4", 1, 1, 0)]
+    assert [(c.label, c.decoding) for c in contenders] == [
+        ("AeHRL4+aug2+polish20", Decoding(augment=2, polish=20)), ("AeHRL4", Decoding())]
     assert contenders[0].key("setting_a", 0) != contenders[1].key("setting_a", 0)
     report = evaluate([hybrid, str(checkpoint)], setting_a, episodes=3, out=tmp_path / "e.json", progress=False,
                       tracking=False)

@@ -142,7 +142,7 @@ def test_evaluate_takes_a_planner_name_as_a_learned_contender_with_its_settings(
     plain, searched, greedy = resolve_contenders(["wp1", "wp1+search@200", "greedy"], default_plugins())
     # labelled apart from a model of the same name trained here
     assert (plain.kind, plain.label, Path(plain.source)) == ("learned", "WP1-shipped", shipped)
-    assert (searched.kind, searched.label, searched.search, Path(searched.source)) == (
+    assert (searched.kind, searched.label, searched.decoding.search, Path(searched.source)) == (
         "learned", "WP1-shipped+search@200", 200, shipped)
     assert (greedy.kind, greedy.source) == ("baseline", "greedy")
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import torch
 
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.planning.search import guided, ranked_moves, walk
 
 FIELDS = ["a", "b"]
@@ -79,15 +80,15 @@ def test_the_guided_search_plans_from_the_policys_reading_and_is_never_worse_tha
 
 
 def test_search_is_a_contender_of_its_own():
-    from aehrl_core.planning.assign import parse_contender
     from aehrl_core.errors import ArgumentError
+    from aehrl_core.planning.decoding import ContenderName
 
-    assert parse_contender("runs/wp1-setting_a-s0+search@200").search == 200
-    assert parse_contender("runs/wp1-setting_a-s0").search == 0
+    assert ContenderName.parse("runs/wp1-setting_a-s0+search@200").decoding.search == 200
+    assert ContenderName.parse("runs/wp1-setting_a-s0").decoding.search == 0
     for bad, why in (("r+search@0", "at least 1"), ("r+search@200+samples4", "on its own"),
                      ("r+search200", "unknown setting '\\+search200'"), ("r+search@20+search@30", "given twice")):
         with pytest.raises(ArgumentError, match=why):
-            parse_contender(bad)
+            ContenderName.parse(bad)
 
 
 @pytest.mark.slow(seconds=3)
@@ -101,12 +102,12 @@ def test_assign_plans_with_the_search_and_refuses_it_for_a_model_that_does_not_p
     wp1 = build_policy(load_hierarchy(hierarchy_path("wp1"), plugins=plugins), setting_a, plugins, seed=0)
     trained = TrainedPolicy(wp1, setting_a, {"model": "WP1"}, "")
     context = setting_a.context("evaluation", 0, 1)
-    (plan,), trace = trained.assign_with_trace([context], search=40, seed=2)
+    (plan,), trace = trained.assign_with_trace([context], Decoding(search=40), seed=2)
     start, *steps = trace[0]
     assert setting_a.simulate(context, plan).expected >= max([start, *steps]) - 1e-9
-    assert trained.assign(context, search=40, seed=2).model_dump() == plan.model_dump()  # deterministic
+    assert trained.assign(context, Decoding(search=40), seed=2).model_dump() == plan.model_dump()  # deterministic
     with pytest.raises(ArgumentError, match="on its own"):
-        trained.assign(context, search=40, samples=4)
+        trained.assign(context, Decoding(search=40, samples=4))
     gru = build_policy(load_hierarchy(hierarchy_path("aehrl2"), plugins=plugins), setting_a, plugins, seed=0)
     with pytest.raises(ArgumentError, match="does not propose"):
-        TrainedPolicy(gru, setting_a, {"model": "AeHRL2"}, "").assign(context, search=40)
+        TrainedPolicy(gru, setting_a, {"model": "AeHRL2"}, "").assign(context, Decoding(search=40))

@@ -9,6 +9,7 @@ import aehrl_core as ae
 from aehrl_core.cli.mission import write_plan
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError, ArgumentError
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.tracking import check_reachable, resolve_uri
 
 
@@ -106,11 +107,11 @@ def cmd_assign(args: argparse.Namespace) -> int:
             raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
     if args.out:
         writable(args.out)
+    decoding = Decoding(augment=args.augment, samples=args.samples, polish=args.polish, passes=args.passes,
+                        best=args.best, search=args.search, symmetries=not args.no_symmetries)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario, tracking_uri=args.tracking_uri)
-    (plan,), trace = policy.assign_with_trace(
-        [ae.load_context(args.context, scenario=policy.scenario)], samples=args.samples, seed=args.seed,
-        augment=args.augment, polish=args.polish, symmetries=not args.no_symmetries, passes=args.passes,
-        best=args.best, search=args.search)
+    (plan,), trace = policy.assign_with_trace([ae.load_context(args.context, scenario=policy.scenario)], decoding,
+                                              seed=args.seed)
     if trace is not None and args.search:  # the search's progress, on stderr: stdout may be the plan
         start, *steps = trace[0]
         print(f"search@{args.search}: start {start:.1f}; after each proposal "

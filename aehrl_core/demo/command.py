@@ -60,8 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=EPISODES)
     parser.add_argument("--scale", type=float, default=1.0, help="multiply every training budget (e.g. 0.1 to try it)")
     parser.add_argument("--iterations", type=int, metavar="N",
-                        help=f"PPO iterations of every model (default: {jobs.MODELS[0][1]} each for the paper's models, "
-                             f"{jobs.LEAD[1] if jobs.LEAD else 0} for the lead planner, times --scale)")
+                        help=f"PPO iterations of every model (default: {jobs.MODELS[0][1]} each for the paper's "
+                             f"models, {jobs.LEAD[1] if jobs.LEAD else 0} for the lead planner, times --scale)")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", default=[],
                         help="override a trainer setting of every model, as aehrl train --set does "
                              "(e.g. --set batch_contexts=16); a resumed run keeps its own")

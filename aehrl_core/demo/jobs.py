@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from aehrl_core.demo.worker import Step
+from aehrl_core.planning.decoding import ContenderName
 from aehrl_core.tracking import TAG_EVALUATION_ID, TAG_MODEL, Tracker
 from aehrl_core.train import checkpoint as ck
 
@@ -73,8 +74,8 @@ def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: 
     if not path.is_file():
         return False
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(source or given.partition("@")[0], int(given.partition("@")[2] or 0) or None)
-              for given, source in zip(specs, sources or [None] * len(specs))]
+    named = [ContenderName.parse(given) for given in specs]
+    wanted = [(source or name.name, name.budget) for name, source in zip(named, sources or [None] * len(specs))]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
             [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
         return False

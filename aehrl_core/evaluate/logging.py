@@ -15,6 +15,7 @@ from aehrl_core.domain.scenario import Scenario
 from aehrl_core.domain.streams import plan_seed
 from aehrl_core.pictures.attention import attention_map
 from aehrl_core.pictures.mission import mission_map, timeline
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.signals import deferred_interrupts
 from aehrl_core.tracking import (TAG_CONTENDER, TAG_EPISODES, TAG_EVAL_SEED, TAG_EVALUATION_ID, TAG_KIND, TAG_MODEL,
                                  TAG_SETTING, TAG_TRAIN_RUN_ID, TAG_TRAIN_SETTING, Tracker)
@@ -95,7 +96,7 @@ def _pictures(entry: dict[str, Any], report: dict[str, Any], scenario: Scenario,
         from aehrl_core.planning.assign import load_policy  # defers torch: only a learned contender's pictures need it
 
         policy = load_policy(entry["source"], scenario=scenario)
-        plan = policy.assign(context, samples=entry["samples"], seed=report["seed"])
+        plan = policy.assign(context, Decoding.from_fields(entry), seed=report["seed"])
     else:
         plan = scenario.plugins.baselines.get(entry["source"])(scenario, context, seed=plan_seed(report["seed"], 0),
                                                                budget=entry.get("budget"))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 import platform
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -31,7 +31,7 @@ def build(scenario: Scenario, seed: int, episodes: int, results: list[ContenderR
     """The report of ``results`` on ``episodes`` contexts of the evaluation stream under ``seed``."""
     return {"format": FORMAT, "setting": scenario.name, "scenario": scenario.config.model_dump(mode="json"),
             "seed": seed, "episodes": episodes, "machine": machine(),
-            "contenders": [{**asdict(r.contender), "summary": r.summary, "per_context": r.per_context}
+            "contenders": [{**r.contender.row(), "summary": r.summary, "per_context": r.per_context}
                            for r in results]}
 
 

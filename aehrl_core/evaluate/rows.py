@@ -21,19 +21,18 @@ def score_row(scenario: Scenario, context, plan, seed: int, index: int, seconds:
 
 
 def learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list[int], chunk: int = 50):
-    """Yield ``(index, row)``: greedy (or best-of-N) plans decoded in batches; time per plan = batch time / size."""
+    """Yield ``(index, row)``: plans decoded as the contender's decoding says, in batches; time per plan = batch time
+    / size."""
     from aehrl_core.planning.assign import load_policy  # defers torch: the baseline workers import score_row
 
     policy = load_policy(contender.source, scenario=scenario)
-    settings = {"samples": contender.samples, "seed": seed, "augment": contender.augment, "polish": contender.polish,
-                "passes": contender.passes, "best": contender.best, "search": contender.search}
     if todo:  # torch's first calls allocate and pick kernels: time plans after that warm-up
-        policy.assign_many([scenario.context("evaluation", seed, todo[0])], **settings)
+        policy.assign_many([scenario.context("evaluation", seed, todo[0])], contender.decoding, seed=seed)
     for start in range(0, len(todo), chunk):
         indices = todo[start:start + chunk]
         contexts = [scenario.context("evaluation", seed, n) for n in indices]
         t0 = time.perf_counter()
-        plans = policy.assign_many(contexts, **settings)
+        plans = policy.assign_many(contexts, contender.decoding, seed=seed)
         per_plan = (time.perf_counter() - t0) / len(indices)
         for n, context, plan in zip(indices, contexts, plans):
             yield n, score_row(scenario, context, plan, seed, n, per_plan)

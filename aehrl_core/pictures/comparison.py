@@ -9,7 +9,9 @@ from typing import Any
 
 import numpy as np
 
+from aehrl_core.errors import ArgumentError
 from aehrl_core.pictures.figure import Picture, pyplot, save
+from aehrl_core.planning.decoding import ContenderName
 
 
 FAMILY_COLOURS = {"AeHRL": "#d62728", "AtHRL": "#ff7f0e", "HRL": "#2ca02c", "AtRL": "#1f77b4", "RA": "#7f7f7f",
@@ -68,14 +70,14 @@ def comparison_chart(rows: list[dict[str, Any]], path: str | Path, *, title: str
                                       "annotations": annotations, "bound": bound})
 
 
-_BUDGET = re.compile(r"@(\d+)$")
-
-
 def search_budget(label: str) -> int | None:
     """The simulations of a ``local_search@N`` contender, from its label; None for any other contender and
     for a plain ``local_search`` (which runs its scenario's default)."""
-    m = _BUDGET.search(label) if label.startswith("local_search") else None
-    return int(m.group(1)) if m else None
+    try:
+        named = ContenderName.parse(label)
+    except ArgumentError:  # a label that is no name (``local_search@800 (run-b)``, two of one name told apart)
+        return None
+    return named.budget if named.name == "local_search" else None
 
 
 def pareto(report: dict[str, Any], path: str | Path, *, title: str = "") -> Picture:

@@ -1,10 +1,10 @@
 """Using a trained policy: ``load_policy(path).assign(context)`` gives a plan in milliseconds.
 
 Beyond greedy decoding (the default), :meth:`TrainedPolicy.assign` plans with the simulator in the
-loop: ``augment=K`` decodes K transformed copies of the context (the 8 symmetries of a square area
-about a base at its centre first, then entity-order permutations drawn from the seed),
-``samples=N`` keeps the best of N plans per copy (the greedy one and N - 1 sampled), every plan is
-mapped back to the original context and the best by the scenario's expected score is kept; then
+loop, as its :class:`~aehrl_core.planning.decoding.Decoding` says: ``augment=K`` decodes K transformed copies of
+the context (the 8 symmetries of a square area about a base at its centre first, then entity-order permutations
+drawn from the seed), ``samples=N`` keeps the best of N plans per copy (the greedy one and N - 1 sampled), every
+plan is mapped back to the original context and the best by the scenario's expected score is kept; then
 ``polish=CALLS`` runs the scenario's ``local_search`` baseline from it for CALLS simulations. Each
 step only ever replaces a plan by a better one, so the result is never worse than the greedy plan.
 """
@@ -12,7 +12,6 @@ step only ever replaces a plan by a better one, so the result is never worse tha
 from __future__ import annotations
 
 import math
-import re
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -31,6 +30,7 @@ from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.models.reference import Choice, describe, reference_for
+from aehrl_core.planning.decoding import Decoding, at_least
 from aehrl_core.planning.planners import planner_folder
 from aehrl_core.plugins import default_plugins
 from aehrl_core.planning.search import guided
@@ -142,13 +142,6 @@ def map_forward(scenario: Scenario, choice: dict[str, np.ndarray], transform: Tr
         position = np.argsort(order[field.candidates])  # original entity -> its place in the copy
         out[field.name] = np.where(values < shift, values, position[np.maximum(values - shift, 0)] + shift)
     return out
-
-
-def _count(name: str, value: Any, least: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        kind = "a non-negative integer" if least == 0 else f"at least {least}"
-        raise ArgumentError(f"{name} must be {kind}, got {value!r}")
-    return int(value)
 
 
 class Decoded(NamedTuple):
@@ -273,68 +266,56 @@ class TrainedPolicy:
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
     def _search(self, contexts: Sequence[Context], calls: int, seed: int) -> Decoded:
-        """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations; its trace is the
-        start's score then the best after each proposal."""
+        """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations; its trace
+        is the start's score then the best after each proposal."""
         if not self.policy.proposes:
             raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
                                 "model whose policy declares `proposes` (docs/hooks.md)")
         out = [guided(self.policy, self.scenario, c, calls, seed=seed) for c in contexts]
         return Decoded([choice for choice, _ in out], [[t.start, *t.after_proposal] for _, t in out])
 
-    def assign_with_trace(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
-                          polish: int = 0, symmetries: bool = True, passes: int | None = None,
-                          best: bool = False, search: int = 0) -> Assignment:
+    def assign_with_trace(self, contexts: Sequence[Context], decoding: Decoding = Decoding(), *,
+                          seed: int = 0) -> Assignment:
         """:meth:`assign_many`'s plans, and for a reference model how its passes (or its search) reached them."""
-        samples = _count("samples", samples, 1)
-        augment = _count("augment", augment, 1)
-        polish = _count("polish", polish, 0)
-        seed = _count("seed", seed, 0)
-        search = _count("search", search, 0)
+        seed = at_least("seed", seed, 0)
         contexts = list(contexts)
-        if search:
-            if (samples, augment, polish, passes, best) != (1, 1, 0, None, False):
-                raise ArgumentError("search@CALLS plans on its own: no samples, augment, polish, passes or +best "
-                                    "beside it")
-            choices, trace = self._search(contexts, search, seed)
+        d = decoding
+        if d.search:
+            choices, trace = self._search(contexts, d.search, seed)
         elif self.policy.has_reference:
-            passes = _count("passes", self.policy.config.passes if passes is None else passes, 1)
-            choices, trace = self._passes(contexts, samples=samples, seed=seed, augment=augment,
-                                          symmetries=symmetries, passes=passes, best=best)
-        elif passes not in (None, 1) or best:
+            passes = at_least("passes", self.policy.config.passes if d.passes is None else d.passes, 1)
+            choices, trace = self._passes(contexts, samples=d.samples, seed=seed, augment=d.augment,
+                                          symmetries=d.symmetries, passes=passes, best=d.best)
+        elif d.passes not in (None, 1) or d.best:
             raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
                                 "`reference:` (docs/model.md §6.7)")
         else:
-            choices, trace = self._choices(contexts, samples, seed, augment, symmetries), None
-        if polish:
-            return Assignment([self._polish(c, ch, polish, seed) for c, ch in zip(contexts, choices)], trace)
+            choices, trace = self._choices(contexts, d.samples, seed, d.augment, d.symmetries), None
+        if d.polish:
+            return Assignment([self._polish(c, ch, d.polish, seed) for c, ch in zip(contexts, choices)], trace)
         return Assignment([self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)], trace)
 
-    def assign_many(self, contexts: Sequence[Context], *, samples: int = 1, seed: int = 0, augment: int = 1,
-                    polish: int = 0, symmetries: bool = True, passes: int | None = None,
-                    best: bool = False, search: int = 0) -> list[Plan]:
+    def assign_many(self, contexts: Sequence[Context], decoding: Decoding = Decoding(), *,
+                    seed: int = 0) -> list[Plan]:
         """Plans for several contexts of one team size, decoded as one batch (see :meth:`assign`).
 
-        Raises :class:`ArgumentError` (a ``ValueError``) for ``samples``, ``augment`` or ``passes`` below 1, a
-        negative ``polish`` or ``seed``, symmetries a context does not allow, or passes and ``best`` for a model
-        without a reference.
+        Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed``, symmetries a context does not
+        allow, or passes and ``best`` for a model without a reference.
         """
-        return self.assign_with_trace(contexts, samples=samples, seed=seed, augment=augment, polish=polish,
-                                      symmetries=symmetries, passes=passes, best=best, search=search).plans
+        return self.assign_with_trace(contexts, decoding, seed=seed).plans
 
-    def assign(self, context: Any, *, samples: int = 1, seed: int = 0, augment: int = 1, polish: int = 0,
-               symmetries: bool = True, passes: int | None = None, best: bool = False, search: int = 0) -> Plan:
-        """The plan for one context (path, dict or model); greedy decoding unless asked for more.
+    def assign(self, context: Any, decoding: Decoding = Decoding(), *, seed: int = 0) -> Plan:
+        """The plan for one context (path, dict or model); greedy decoding unless ``decoding`` asks for more.
 
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
         A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each pass
         against the best plan so far; ``best`` also keeps the reference where it scores more. ``search``: instead,
-        that many simulations of the search the policy guides (aehrl_core/planning/search.py), never worse than the reference.
+        that many simulations of the search the policy guides (aehrl_core/planning/search.py), never worse than the
+        reference.
         """
-        return self.assign_many([load_context(context, scenario=self.scenario)], samples=samples, seed=seed,
-                                augment=augment, polish=polish, symmetries=symmetries, passes=passes, best=best,
-                                search=search)[0]
+        return self.assign_many([load_context(context, scenario=self.scenario)], decoding, seed=seed)[0]
 
     def attention(self, context: Context) -> dict[str, dict[str, torch.Tensor]]:
         """Greedy decoding's attention weights: ``{option: {attribute: (H, n_a, F)}}``."""
@@ -368,51 +349,3 @@ def load_policy(path: str | Path, *, scenario: ScenarioLike = None, tracking_uri
     policy = HierarchicalPolicy(hierarchy, scenario, plugins)
     ck.load_weights(policy, directory, meta["model"])
     return TrainedPolicy(policy, scenario, meta, str(directory))
-
-
-class ContenderName(NamedTuple):
-    """A learned contender's settings, parsed from
-    ``RUN[+augK][+samplesN][+polishCALLS][+passesK][+best]`` or ``RUN+search@CALLS``."""
-
-    run: str
-    augment: int = 1
-    samples: int = 1
-    polish: int = 0
-    passes: int | None = None  #: None: the hierarchy's own
-    best: bool = False
-    search: int = 0  #: simulations of the search the policy guides (0: none)
-
-
-_SUFFIX = re.compile(r"(aug|samples|polish|passes|search@)(\d+)|(best)")
-
-
-def parse_contender(name: str) -> ContenderName:
-    """``runs/aehrl4+aug8+samples4+polish1000`` -> ``ContenderName("runs/aehrl4", 8, 4, 1000)``.
-
-    Suffixes follow the run path's last component, each at most once, in any order: ``augK``
-    (copies, K >= 1), ``samplesN`` (plans per copy, N >= 1), ``polishCALLS`` (local-search
-    simulations, >= 0), ``passesK`` (a reference model's decodings, K >= 1) and ``best`` (a reference model
-    keeps its reference where that scores more); or ``search@CALLS`` alone (the search the policy guides, CALLS >= 1
-    simulations). Raises :class:`ArgumentError` with one line for anything else.
-    """
-    head, sep, last = str(name).rpartition("/")
-    run, *suffixes = last.split("+")
-    if not run:
-        raise ArgumentError(f"contender {name!r}: no run path before the '+' settings")
-    seen: dict[str, int] = {}
-    for suffix in suffixes:
-        match = _SUFFIX.fullmatch(suffix)
-        if match is None:
-            raise ArgumentError(f"contender {name!r}: unknown setting '+{suffix}' "
-                                "(known: +augK, +samplesN, +polishCALLS, +passesK with whole numbers, +best, "
-                                "and +search@CALLS on its own)")
-        key, value = (match.group(1).rstrip("@"), int(match.group(2))) if match.group(3) is None else ("best", 1)
-        if key in seen:
-            raise ArgumentError(f"contender {name!r}: '+{key}' given twice")
-        if value < (0 if key == "polish" else 1):
-            raise ArgumentError(f"contender {name!r}: '+{suffix}' must be at least 1")
-        seen[key] = value
-    if "search" in seen and len(seen) > 1:
-        raise ArgumentError(f"contender {name!r}: '+search@CALLS' plans on its own, without other settings")
-    return ContenderName(head + sep + run, seen.get("aug", 1), seen.get("samples", 1), seen.get("polish", 0),
-                         seen.get("passes"), "best" in seen, seen.get("search", 0))

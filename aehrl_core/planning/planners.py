@@ -25,6 +25,7 @@ from aehrl_core.config.loader import load
 from aehrl_core.domain.base import StrictModel
 from aehrl_core.durations import duration
 from aehrl_core.errors import CheckpointError
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.registry import Registry
 from aehrl_core.train.run_folder import META, WEIGHTS, load_meta
 
@@ -147,13 +148,18 @@ def score_from_report(report: dict[str, Any], source: str | os.PathLike) -> Scor
     rows = report.get("contenders", [])
     folder = Path(source).resolve()
     mine = [r for r in rows if r.get("kind") == "learned" and Path(r["source"]).resolve() == folder
-            and r.get("samples", 1) == 1 and r.get("augment", 1) == 1 and not r.get("search")]
+            and _one_pass(Decoding.from_fields(r))]
     greedy = [r for r in rows if r.get("kind") == "baseline" and r.get("source") == "greedy" and not r.get("budget")]
     if not mine or not greedy:
         raise CheckpointError(f"the report has {'no greedy' if mine else f'no one-pass contender of {folder}'}")
     a, g = mine[0]["summary"], greedy[0]["summary"]
     return Score(episodes=report["episodes"], seed=report["seed"], aps=a["aps"], greedy_aps=g["aps"],
                  makespan=a.get("makespan_mean"), greedy_makespan=g.get("makespan_mean"))
+
+
+def _one_pass(decoding: Decoding) -> bool:
+    """Whether a contender decodes one greedy pass: no copies, no samples, no search."""
+    return decoding.samples == 1 and decoding.augment == 1 and not decoding.search
 
 
 _HEADER = """\

@@ -7,6 +7,7 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.errors import ArgumentError, CheckpointError
+from aehrl_core.planning.decoding import Decoding
 from helpers import EXAMPLES, TINY, assert_one_line_error, run_cli
 
 CONTEXT = EXAMPLES / "03-setting-a-random-plan.context.json"
@@ -73,5 +74,5 @@ def test_assign_samples_below_one_is_refused(trained):
     policy = ae.load_policy(trained)
     for bad in (0, -2):
         with pytest.raises(ArgumentError, match="samples must be at least 1"):
-            policy.assign(CONTEXT, samples=bad)
+            policy.assign(CONTEXT, Decoding(samples=bad))
     assert_one_line_error(run_cli("assign", trained, CONTEXT, "--samples", "0"), "--samples must be at least 1")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import asdict
 
 import pytest
 
@@ -44,9 +43,9 @@ def test_summary_ratio_is_the_mean_of_per_context_ratios():
 
 
 def _report(tmp_path, bounds):
-    entries = [{**asdict(Contender("RA", "baseline", "random")),
+    entries = [{**Contender("RA", "baseline", "random").row(),
                 "per_context": (pc := _per_context([10.0, 20.0, 15.0, 5.0], bounds)), "summary": summarise(pc)},
-               {**asdict(Contender("greedy", "baseline", "greedy")),
+               {**Contender("greedy", "baseline", "greedy").row(),
                 "per_context": (pc := _per_context([60.0, 80.0, 90.0, 50.0], bounds)), "summary": summarise(pc)}]
     path = tmp_path / f"r{bounds is None}.json"
     path.write_text(json.dumps({"format": FORMAT, "setting": "setting_a", "episodes": 4, "seed": 0,

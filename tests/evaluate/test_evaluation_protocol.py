@@ -18,6 +18,7 @@ import pytest
 import aehrl_core as ae
 from aehrl_core.evaluate import pool
 from aehrl_core.evaluate.runner import evaluate
+from aehrl_core.planning.decoding import Decoding
 from helpers import TINY, run_cli
 
 EPISODES, SEED, SAMPLES, BUDGET = 4, 7, 4, 40
@@ -66,7 +67,7 @@ def test_every_contender_scores_what_a_fresh_simulation_of_its_plans_scores(repo
     contexts = [setting_a.context("evaluation", SEED, n) for n in range(EPISODES)]
     policy = ae.load_policy(checkpoint)
     plans = {"AeHRL2": [policy.assign(c) for c in contexts],  # greedy
-             f"AeHRL2 best-of-{SAMPLES}": policy.assign_many(contexts, samples=SAMPLES, seed=SEED)}
+             f"AeHRL2 best-of-{SAMPLES}": policy.assign_many(contexts, Decoding(samples=SAMPLES), seed=SEED)}
     for label, name, budget in (("RA", "random", None), ("greedy", "greedy", None),
                                 (f"local_search@{BUDGET}", "local_search", BUDGET)):
         baseline = setting_a.plugins.baselines.get(name)

@@ -20,7 +20,7 @@ import pytest
 from scipy import stats as scipy_stats
 
 from aehrl_core.evaluate.compare import ONE_SEED, compare, comparison_rows, load_reports, markdown_table, verdicts
-from aehrl_core.evaluate.runner import FORMAT, summarise
+from aehrl_core.evaluate.report import FORMAT, summarise
 from aehrl_core.evaluate.stats import bootstrap_difference, holm, seed_means, seed_welch, stars
 from helpers import run_cli
 

@@ -11,6 +11,7 @@ import pytest
 import torch
 
 from aehrl_core.errors import ArgumentError
+from aehrl_core.planning.decoding import Decoding
 from helpers import WP_SMALL
 
 ATOL = 1e-5
@@ -114,13 +115,13 @@ def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_s
     with torch.no_grad():
         for b in trained_small.policy.options[0].policy.bias.values():
             b.fill_(0.5)
-    plans, trace = trained_small.assign_with_trace(contexts_a, passes=3, samples=4, seed=1)
+    plans, trace = trained_small.assign_with_trace(contexts_a, Decoding(passes=3, samples=4), seed=1)
     for n, (context, plan) in enumerate(zip(contexts_a, plans)):
         reference, *after = trace[n]
         assert after == sorted(after) and len(after) == 3  # the best so far never drops
         assert setting_a.simulate(context, plan).expected == pytest.approx(after[-1], abs=1e-9)
     one, trace = trained_small.assign_with_trace(contexts_a)  # one greedy pass: the decoded plan's score, raw
-    best = trained_small.assign_many(contexts_a, best=True)
+    best = trained_small.assign_many(contexts_a, Decoding(best=True))
     for n, context in enumerate(contexts_a):
         reference, raw = trace[n]
         mine = setting_a.simulate(context, one[n]).expected
@@ -136,13 +137,13 @@ def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setti
     with torch.no_grad():  # no bonus on the reference's choice: pass 1's plans are not greedy's
         for b in trained.policy.options[0].policy.bias.values():
             b.fill_(0.0)
-    first = trained.assign_many(contexts_a, passes=1, samples=4, seed=1)
+    first = trained.assign_many(contexts_a, Decoding(passes=1, samples=4), seed=1)
     seen = []  # the reference plan of every batch the policy decodes, per field (contexts, j)
     forward = trained.policy.forward
     monkeypatch.setattr(trained.policy, "forward",
                         lambda batch, *a, **kw: seen.append({f: t.tolist() for f, t in batch.reference.items()})
                         or forward(batch, *a, **kw))
-    trained.assign_many(contexts_a, passes=2, samples=4, seed=1)
+    trained.assign_many(contexts_a, Decoding(passes=2, samples=4), seed=1)
     def lists(plan, context):
         return {f: list(map(int, a)) for f, a in setting_a.check(plan, context).choice.items()}
 
@@ -159,17 +160,18 @@ def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):
 
     plain = TrainedPolicy(build("atrl"), setting_a, {"model": "AtRL"}, "memory")
     with pytest.raises(ArgumentError, match="no reference plan"):
-        plain.assign_many(contexts_a[:1], passes=2)
+        plain.assign_many(contexts_a[:1], Decoding(passes=2))
     with pytest.raises(ArgumentError, match="no reference plan"):
-        plain.assign_many(contexts_a[:1], best=True)
+        plain.assign_many(contexts_a[:1], Decoding(best=True))
 
 
 def test_contender_names_carry_passes_and_best():
-    from aehrl_core.planning.assign import ContenderName, parse_contender
+    from aehrl_core.planning.decoding import ContenderName
 
-    assert parse_contender("runs/wp1+passes4+samples16") == ContenderName("runs/wp1", 1, 16, 0, 4, False)
-    assert parse_contender("runs/wp1+best") == ContenderName("runs/wp1", 1, 1, 0, None, True)
+    assert ContenderName.parse("runs/wp1+passes4+samples16") == ContenderName("runs/wp1", Decoding(samples=16,
+                                                                                                   passes=4))
+    assert ContenderName.parse("runs/wp1+best") == ContenderName("runs/wp1", Decoding(best=True))
     for bad, what in (("runs/wp1+passes0", "at least 1"), ("runs/wp1+best+best", "given twice"),
                       ("runs/wp1+bests", "unknown setting")):
         with pytest.raises(ArgumentError, match=what):
-            parse_contender(bad)
+            ContenderName.parse(bad)

@@ -299,15 +299,13 @@ def test_comparison_chart_bars_errors_and_stars(tmp_path, monkeypatch):
 def test_compare_stores_the_chart(tmp_path):
     import json
 
-    from dataclasses import asdict
-
     from aehrl_core.evaluate.compare import compare
     from aehrl_core.evaluate.contenders import Contender
     from aehrl_core.evaluate.report import FORMAT
 
     report = {"format": FORMAT, "setting": "setting_a", "episodes": 4, "seed": 0,
-              "contenders": [{**asdict(Contender("RA", "baseline", "random")), **_entry([1.0, 2.0, 3.0, 4.0])},
-                             {**asdict(Contender("AeHRL2", "learned", str(tmp_path / "ck"), setting="setting_a")),
+              "contenders": [{**Contender("RA", "baseline", "random").row(), **_entry([1.0, 2.0, 3.0, 4.0])},
+                             {**Contender("AeHRL2", "learned", str(tmp_path / "ck"), setting="setting_a").row(),
                               **_entry([5.0, 6.0, 7.0, 9.0])}]}
     (tmp_path / "r.json").write_text(json.dumps(report))
     done = compare([tmp_path / "r.json"], tmp_path / "out")

@@ -9,6 +9,7 @@ import pytest
 
 import aehrl_core as ae
 from aehrl_core.domain.context import Context
+from aehrl_core.planning.decoding import Decoding
 from aehrl_surveillance.human import WORKLOAD_MAX, PaperHumanModel, workload
 from helpers import TINY
 
@@ -124,7 +125,7 @@ def test_bound_is_above_every_plan_of_a_trained_policy(setting_a, tmp_path):
                              progress=False, overrides=TINY)
     policy = ae.load_policy(trained.out)
     contexts = list(setting_a.contexts("evaluation", 0, 100))
-    for n, (context, plan) in enumerate(zip(contexts, policy.assign_many(contexts, samples=4, seed=0))):
+    for n, (context, plan) in enumerate(zip(contexts, policy.assign_many(contexts, Decoding(samples=4), seed=0))):
         compiled = setting_a.compile(context)
         score, bound = _score(setting_a, context, compiled, plan), setting_a.upper_bound(context, compiled)
         assert score <= bound + 1e-9, (n, score, bound)

@@ -14,6 +14,7 @@ import aehrl_core as ae
 from aehrl_core.domain.scenario import PlanStateHook, Scenario, UpperBoundHook
 from aehrl_core.errors import ArgumentError
 from aehrl_core.evaluate.bound import upper_bound
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.plugins import default_plugins
 from helpers import ROOT
 
@@ -95,5 +96,5 @@ def test_a_reference_without_the_outcome_hook_enters_through_its_decisions_alone
                          overrides={**TINY, "imitation.iterations": 0}, progress=False)
     rows = [json.loads(line) for line in (run.out / "metrics.jsonl").read_text().splitlines()]
     assert 0 <= rows[0]["val/changed_vs_reference"] <= 1 and rows[0]["val/reference_score_mean"] > 0
-    plans, trace = ae.load_policy(run.out).assign_with_trace(contexts, samples=2)
+    plans, trace = ae.load_policy(run.out).assign_with_trace(contexts, Decoding(samples=2))
     assert len(plans) == 2 and all(len(t) == 3 for t in trace)  # the reference's score, then two passes

@@ -13,6 +13,7 @@ import torch
 
 import aehrl_core as ae
 from aehrl_core.errors import AehrlError, CheckpointError, ConfigError
+from aehrl_core.planning.decoding import Decoding
 from aehrl_core.train import checkpoint as ck
 from helpers import AEHRL, EXAMPLES, GATE_PLUGIN, ROOT, assert_one_line_error, run_cli, run_process, with_gate_plugin
 
@@ -59,7 +60,7 @@ def test_checkpoint_is_self_describing_and_loads_weights_only(tmp_path):
         assert key in meta
     assert isinstance(torch.load(result.out / "model.pt", weights_only=True), dict)
     policy = ae.load_policy(result.out)
-    plan = policy.assign(CONTEXT, samples=3)
+    plan = policy.assign(CONTEXT, Decoding(samples=3))
     assert len(plan.assignments) == 50
     c_context = ae.load_scenario("setting_c").context("evaluation", 0, 0)
     assert len(policy.assign(c_context).assignments) == 200  # same weights, 20 humans / 24 robots / 200 POIs
