@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any, ClassVar, Protocol, Union, runtime_checkable
+from typing import Any, ClassVar, NamedTuple, Protocol, Union, runtime_checkable
 
 import numpy as np
 
@@ -37,6 +37,13 @@ Choice = Mapping[str, Sequence[int]]
 Routes = Sequence[Sequence[int] | None]
 #: what the API's ``scenario=`` arguments take: a scenario, its config, a file, a setting name, None (the default)
 ScenarioLike = Union["Scenario", "ScenarioConfig", str, Path, None]
+
+
+class Expected(NamedTuple):
+    """What :meth:`Scenario.expected` returns of one plan: its expected score (training's reward) and makespan."""
+
+    score: float
+    makespan: float
 
 
 class ScenarioConfig(StrictModel):
@@ -118,8 +125,8 @@ class Scenario(Protocol):
         ...
 
     def expected(self, compiled: CompiledContext, choice: Choice, routes: Routes | None = None, *,
-                 fidelity: str | None = None) -> tuple[float, float]:
-        """``(expected score, makespan)`` of one plan given as index arrays: training's reward."""
+                 fidelity: str | None = None) -> Expected:
+        """The expected score and the makespan of one plan given as index arrays: training's reward."""
         ...
 
     def simulate(self, context: Context, plan: Plan | IndexedPlan, *, fidelity: str | None = None,

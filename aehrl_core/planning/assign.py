@@ -202,7 +202,7 @@ class TrainedPolicy:
         for copy, t in zip(candidates, plans):
             for ch in copy:
                 back = map_back(self.scenario, ch, t)
-                s = self.scenario.expected(compiled, back)[0]
+                s = self.scenario.expected(compiled, back).score
                 if s > score:
                     best, score = back, s
         return best, score

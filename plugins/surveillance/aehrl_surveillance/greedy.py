@@ -229,7 +229,7 @@ def greedy(scenario, context: Context, *, seed: int = 0, budget: int | None = No
     compiled = scenario.compile(context)
     team = Team(compiled, scenario)
     offset = float(np.random.default_rng(seed).uniform(0, 2 * math.pi)) if seed else 0.0
-    best = max(greedy_choices(team, offset), key=lambda ch: scenario.expected(compiled, ch)[0])
+    best = max(greedy_choices(team, offset), key=lambda ch: scenario.expected(compiled, ch).score)
     return scenario.plan_from_indices(context, best)
 
 

@@ -29,7 +29,7 @@ class Budget:
     def __call__(self, choice: Choice) -> float:
         assert self.left > 0, "simulation budget spent"
         self.left -= 1
-        return self.scenario.expected(self.compiled, choice)[0]
+        return self.scenario.expected(self.compiled, choice).score
 
 
 #: move mix of the annealing: (one value, a value copied from another task, a swap of two tasks'

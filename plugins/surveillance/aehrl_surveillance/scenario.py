@@ -22,6 +22,7 @@ from aehrl_core.domain.fields import DecisionField
 from aehrl_core.domain.plan import IndexedPlan, Plan, check_plan, plan_from_indices
 from aehrl_core.domain.result import BusyInterval, SimulationResult, TaskRecord
 from aehrl_core.domain.robots import QUALITIES
+from aehrl_core.domain.scenario import Expected
 from aehrl_core.domain.streams import context_rng
 from aehrl_core.errors import LocatedValueError
 from aehrl_core.plugins import Plugins
@@ -229,10 +230,10 @@ class SurveillanceScenario:
 
     def expected(self, compiled: CompiledContext, choice: dict[str, Sequence[int]],
                  routes: Sequence[Sequence[int] | None] | None = None, *,
-                 fidelity: Fidelity | None = None) -> tuple[float, float]:
-        """``(expected score, makespan)`` of one plan given as index arrays."""
+                 fidelity: Fidelity | None = None) -> Expected:
+        """The expected score and the makespan of one plan given as index arrays."""
         out, _ = self.run(compiled, choice, routes, fidelity=fidelity)
-        return expected_score(compiled, out.p, out.end, self.config.deadline_s), out.makespan
+        return Expected(expected_score(compiled, out.p, out.end, self.config.deadline_s), out.makespan)
 
     def simulate(self, context: Context, plan: Plan | IndexedPlan, *, fidelity: Fidelity | None = None,
                  seed: int | None = None, compiled: CompiledContext | None = None) -> SimulationResult:

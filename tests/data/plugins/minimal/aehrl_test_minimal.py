@@ -22,6 +22,7 @@ from aehrl_core.domain.context import Context
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.domain.plan import IndexedPlan, Plan, check_plan, plan_from_indices
 from aehrl_core.domain.result import SimulationResult
+from aehrl_core.domain.scenario import Expected
 from aehrl_core.domain.streams import context_rng
 
 
@@ -89,7 +90,7 @@ class MinimalScenario:
     def compile(self, context: Context) -> Compiled:
         return Compiled(total_points=2.0 * len(context.tasks), humans=len(context.humans))
 
-    def expected(self, compiled: Compiled, choice, routes=None, *, fidelity=None) -> tuple[float, float]:
+    def expected(self, compiled: Compiled, choice, routes=None, *, fidelity=None) -> Expected:
         load = [0] * compiled.humans
         score = 0.0
         for d in np.asarray(choice["detect"]).tolist():
@@ -99,7 +100,7 @@ class MinimalScenario:
                 score += 2.0 - 0.5 * load[d - 1]
                 load[d - 1] += 1
         makespan = float(np.bincount(np.asarray(choice["robot"])).max())
-        return score, makespan
+        return Expected(score, makespan)
 
     def simulate(self, context: Context, plan, *, fidelity=None, seed=None, compiled=None) -> SimulationResult:
         indexed = plan if isinstance(plan, IndexedPlan) else self.check(plan, context)
