@@ -17,7 +17,7 @@ from aehrl_core.domain.base import Pair
 from aehrl_core.domain.context import Context, tier_of
 from aehrl_core.domain.plan import IndexedPlan, Plan, check_plan, plan_from_indices
 from aehrl_core.domain.result import BusyInterval, SimulationResult, TaskRecord
-from aehrl_core.domain.scenario import ScenarioConfig
+from aehrl_core.domain.scenario import Expected, ScenarioConfig
 from aehrl_core.domain.streams import context_rng
 from aehrl_core.errors import LocatedValueError
 from aehrl_core.plugins import Plugins
@@ -129,7 +129,7 @@ class InspectionScenario:
         c = self.config
         return sim.compile_context(context, self.drone_types, c.range_m, c.film_s, c.review_s, c.report_s)
 
-    def expected(self, compiled: sim.Compiled, choice, routes=None, *, fidelity=None) -> tuple[float, float]:
+    def expected(self, compiled: sim.Compiled, choice, routes=None, *, fidelity=None) -> Expected:
         return sim.expected(compiled, *sim.outcome(compiled, choice, routes))
 
     def simulate(self, context: Context, plan: Plan | IndexedPlan, *, fidelity=None, seed=None,

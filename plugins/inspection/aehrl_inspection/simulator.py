@@ -23,6 +23,7 @@ import numpy as np
 
 from aehrl_core.domain.context import Context, tier_of
 from aehrl_core.domain.robots import RobotType
+from aehrl_core.domain.scenario import Expected
 from aehrl_inspection.drones import DIFFICULTIES, HUMAN_P, ONBOARD_P, PACE, POINTS
 
 
@@ -163,8 +164,8 @@ def outcome(compiled: Compiled, choice, routes=None) -> tuple[Flight, Reviews]:
     return flight, review(compiled, flight, np.asarray(choice["detect"]).tolist())
 
 
-def expected(compiled: Compiled, flight: Flight, reviews: Reviews) -> tuple[float, float]:
-    """``(expected score, makespan)``: points times the chance of a right call over the pylons scored in time."""
+def expected(compiled: Compiled, flight: Flight, reviews: Reviews) -> Expected:
+    """The expected score (points times the chance of a right call over the pylons scored in time) and makespan."""
     score = sum(pts * p for pts, p, ok in zip(compiled.points, reviews.p, scored(compiled, reviews)) if ok)
     ends = [e for e in reviews.end if e is not None]
-    return float(score), float(max([*flight.home, *ends], default=0.0))
+    return Expected(float(score), float(max([*flight.home, *ends], default=0.0)))
