@@ -1,5 +1,5 @@
-# `make demo` and `make test` both create .venv when missing and install aehrl, its bundled
-# plugins and the dev extras into it (editable). Nothing depends on anything installed by hand.
+# `make demo` and `make test` both create .venv when missing and install aehrl, the surveillance
+# plugin, Ray and the dev extras into it (editable). Nothing depends on anything installed by hand.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
