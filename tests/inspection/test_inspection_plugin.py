@@ -112,7 +112,7 @@ def test_the_scenario_meets_the_contract_and_its_bound_holds(pylons):
         assert random < heuristic <= bound <= sum(p for p in pylons.compile(context).points)
 
 
-@pytest.mark.slow(seconds=30)  # eight CLI processes, one of them a training, one an evaluation
+@pytest.mark.slow(seconds=35)  # the wheel, nine CLI processes, one of them a training, one an evaluation
 def test_the_tutorials_commands_run_from_the_installed_wheel(inspection_wheel, mlflow_store, tmp_path):
     site = inspection_wheel[1]
     env = {"PYTHONPATH": str(site)}
