@@ -6,7 +6,9 @@
 Contexts are the first N of the evaluation stream (seed 0), the ones ``aehrl evaluate`` uses, none of them seen
 in training. On each context in turn every contender plans it once, as a user plans one team: greedy, local
 search at each ``--budgets`` (simulator calls), and each learned contender (``RUN``
-plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass, raw) through ``load_policy(RUN).assign``;
+plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass) through ``load_policy(RUN).assign_with_trace``;
+a model with a reference plan also has a row of its passes before the fallback to its reference's plan (the same
+call, read from its trace: ``..., before the fallback``);
 taking turns context by context, a slow minute slows every contender alike. Each plans context n with the seed
 ``aehrl evaluate`` gives it (``plan_seed(0, n)``), so greedy's and local search's scores are the evaluation's. ``--controls B`` adds, at budget B,
 the search's controls (aehrl_core/planning/search.py): its walk in a random order from the same start, and in a random
@@ -30,6 +32,7 @@ import numpy as np
 import torch
 
 import aehrl_core as ae
+from aehrl_core.planning.assign import Assignment, PassTrace
 from aehrl_core.planning.decoding import Decoding
 from aehrl_core.domain.streams import plan_seed
 from aehrl_core.planning.search import guided
@@ -37,7 +40,8 @@ from aehrl_core.planning.search import guided
 
 def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int], controls: list[int]
                ) -> dict[str, Callable]:
-    """``label -> plan(context, seed)`` (a plan in the scenario's index arrays or a Plan), in the table's order."""
+    """``label -> plan(context, seed)`` (a plan in the scenario's index arrays, a Plan or an Assignment of one), in
+    the table's order."""
     baselines = scenario.plugins.baselines
     out: dict[str, Callable] = {"greedy": lambda c, n: baselines.get("greedy")(scenario, c, seed=n)}
     for budget in budgets:
@@ -49,7 +53,7 @@ def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int
     for suffix in suffixes:
         decoding = Decoding.parse(suffix)
         out[f"{policy.name}{suffix}" if suffix else f"{policy.name}, one pass"] = \
-            lambda c, n, d=decoding: policy.assign(c, d, seed=n)
+            lambda c, n, d=decoding: policy.assign_with_trace([c], d, seed=n)
     for budget in controls:
         for label, kwargs in (("random order", {"order": "random"}),
                               ("random order from the reference", {"order": "random", "start": "reference"})):
@@ -59,7 +63,9 @@ def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int
 
 
 def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, dict[str, list[float]]]:
-    """Per contender its seconds, expected scores and makespans on the first ``count`` evaluation contexts."""
+    """Per contender its seconds, expected scores and makespans on the first ``count`` evaluation contexts; a
+    contender whose trace has passes (:class:`~aehrl_core.planning.assign.PassTrace`) also its plan before the
+    fallback, in a row of its own (its seconds the same call's)."""
     rows = {label: {"seconds": [], "expected": [], "makespan": []} for label in planners}
     contexts = list(scenario.contexts("evaluation", 0, count))
     for plan in planners.values():  # warm-up: torch's first calls pick their kernels
@@ -68,7 +74,16 @@ def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, di
         for label, plan in planners.items():
             t0 = time.perf_counter()
             made = plan(context, plan_seed(0, n))
-            rows[label]["seconds"].append(time.perf_counter() - t0)
+            seconds = time.perf_counter() - t0
+            rows[label]["seconds"].append(seconds)
+            if isinstance(made, Assignment):
+                (made,), trace = made.plans, (made.trace or [None])[0]
+                if isinstance(trace, PassTrace):
+                    before = rows.setdefault(f"{label}, before the fallback",
+                                             {"seconds": [], "expected": [], "makespan": []})
+                    for key, value in (("seconds", seconds), ("expected", trace.decoded.score),
+                                       ("makespan", trace.decoded.makespan)):
+                        before[key].append(value)
             if isinstance(made, dict):
                 made = scenario.plan_from_indices(context, made)
             result = scenario.simulate(context, made)

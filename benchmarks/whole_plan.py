@@ -1,12 +1,12 @@
 """A whole-plan model (docs/model.md §6.7) beside its reference and local search, on the same contexts, timed in one run.
 
     python benchmarks/whole_plan.py RUN --setting setting_a --contexts 500 --search 8 \\
-        --contenders "" +passes4+samples16 +passes8+samples16+best
+        --contenders "" +passes4+samples16 +passes8+samples16
 
 Contexts are the first N of the evaluation stream (seed 0), the ones ``aehrl evaluate`` uses. Each learned
-contender (``RUN`` plus the suffix, as ``aehrl evaluate`` names it: ``""`` is one greedy pass, raw) plans the
-contexts in batches of ``--chunk`` through ``load_policy(RUN).assign_many``, its milliseconds per plan the
-batch's time over its size; greedy and local search plan one context at a time in this process, local search
+contender (``RUN`` plus the suffix, as ``aehrl evaluate`` names it: ``""`` is one greedy pass) plans the
+contexts in batches of ``--chunk`` through ``load_policy(RUN).assign_with_trace``, its milliseconds per plan the
+batch's time over its size, with a row of its plans before the fallback to the reference's (from the trace); greedy and local search plan one context at a time in this process, local search
 (``--budget`` simulations, seed = context index) on the first ``--search`` contexts only. Printed per row: the
 mean expected score, its ratio to greedy on the same contexts, the makespan, ms per plan, the ratio of local
 search's time per plan to it, and on the searched contexts the ratio to local search's score. The load
@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 import aehrl_core as ae
+from aehrl_core.planning.assign import PassTrace
 from aehrl_core.planning.decoding import Decoding
 
 
@@ -37,19 +38,24 @@ def plan_all(planner, scenario, contexts) -> tuple[np.ndarray, np.ndarray, float
     return np.array(scores), np.array(makespans), seconds / len(contexts)
 
 
-def plan_learned(policy, scenario, contexts, decoding: Decoding, chunk: int) -> tuple[np.ndarray, np.ndarray, float]:
+def plan_learned(policy, scenario, contexts, decoding: Decoding, chunk: int
+                 ) -> tuple[np.ndarray, np.ndarray, float, tuple[np.ndarray, np.ndarray] | None]:
+    """Scores, makespans and seconds per plan; and for a reference model the scores and makespans of its passes
+    before the fallback (None for any other)."""
     policy.assign_many(contexts[:1], decoding)  # warm-up: torch's first calls pick kernels
-    scores, makespans, seconds = [], [], 0.0
+    scores, makespans, seconds, decoded = [], [], 0.0, []
     for start in range(0, len(contexts), chunk):
         part = contexts[start:start + chunk]
         t0 = time.perf_counter()
-        plans = policy.assign_many(part, decoding)
+        plans, trace = policy.assign_with_trace(part, decoding)
         seconds += time.perf_counter() - t0
+        decoded += [t.decoded for t in trace or [] if isinstance(t, PassTrace)]
         for context, plan in zip(part, plans):
             result = scenario.simulate(context, plan)
             scores.append(result.expected)
             makespans.append(result.makespan)
-    return np.array(scores), np.array(makespans), seconds / len(contexts)
+    before = (np.array([d.score for d in decoded]), np.array([d.makespan for d in decoded])) if decoded else None
+    return np.array(scores), np.array(makespans), seconds / len(contexts), before
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -58,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--setting", default="setting_a")
     parser.add_argument("--contexts", type=int, default=100)
     parser.add_argument("--contenders", nargs="*", default=["", "+passes4+samples16"],
-                        help="suffixes of RUN: '' (one greedy pass), +passesK, +samplesN, +augK, +best")
+                        help="suffixes of RUN: '' (one greedy pass), +passesK, +samplesN, +augK")
     parser.add_argument("--search", type=int, default=4, help="contexts local search plans (the first ones)")
     parser.add_argument("--budget", type=int, default=8000, help="local search's simulations per plan")
     parser.add_argument("--chunk", type=int, default=50, help="contexts per assign_many call")
@@ -78,8 +84,11 @@ def main(argv: list[str] | None = None) -> int:
     rows = [("greedy", greedy, greedy_ms, greedy_s)]
     policy = ae.load_policy(args.run, scenario=scenario)
     for suffix in args.contenders:
-        scores, makespans, seconds = plan_learned(policy, scenario, contexts, Decoding.parse(suffix), args.chunk)
-        rows.append((f"{policy.name}{suffix or ' (1 pass, raw)'}", scores, makespans, seconds))
+        scores, makespans, seconds, before = plan_learned(policy, scenario, contexts, Decoding.parse(suffix),
+                                                          args.chunk)
+        rows.append((f"{policy.name}{suffix or ' (1 pass)'}", scores, makespans, seconds))
+        if before is not None:
+            rows.append((f"{policy.name}{suffix}, before fallback", *before, seconds))
     head = f"{'contender':<34} {'APS':>7} {'x greedy':>8} {'makespan':>8} {'ms/plan':>9} {'LS time /':>9}"
     print(head + (f" {'x LS@' + str(args.budget) + f' ({m})':>14}" if m else ""))
     for name, scores, makespans, seconds in rows:

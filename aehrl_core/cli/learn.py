@@ -9,7 +9,7 @@ import aehrl_core as ae
 from aehrl_core.cli.mission import write_plan
 from aehrl_core.cli.paths import writable
 from aehrl_core.errors import AehrlError, ArgumentError
-from aehrl_core.planning.decoding import Decoding
+from aehrl_core.planning.decoding import ALWAYS_BEST, Decoding
 from aehrl_core.tracking import check_reachable, resolve_uri
 
 
@@ -60,8 +60,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--passes", type=int, metavar="K",
                    help="a model with a reference plan (docs/model.md, 6.7): decode K times, each pass against the best plan "
                         "so far (default: its hierarchy's passes)")
-    p.add_argument("--best", action="store_true",
-                   help="a model with a reference plan: keep the reference where it scores more than every pass")
+    p.add_argument("--best", action="store_true", help=argparse.SUPPRESS)  # always on now: refused with one line
     p.add_argument("--search", type=int, default=0, metavar="CALLS",
                    help="a whole-plan model: instead of decoding, CALLS simulations of the search its policy guides "
                         "(docs/training.md, \"Search that the policy guides\"); 0 = none")
@@ -105,23 +104,32 @@ def cmd_assign(args: argparse.Namespace) -> int:
                                ("--search", args.search, 0)):
         if value is not None and value < least:
             raise AehrlError(f"{flag} must be {'non-negative' if least == 0 else 'at least 1'}, got {value}")
+    if args.best:
+        raise ArgumentError(f"--best {ALWAYS_BEST}; drop it")
     if args.out:
         writable(args.out)
     decoding = Decoding(augment=args.augment, samples=args.samples, polish=args.polish, passes=args.passes,
-                        best=args.best, search=args.search, symmetries=not args.no_symmetries)
+                        search=args.search, symmetries=not args.no_symmetries)
     policy = ae.load_policy(args.checkpoint, scenario=args.scenario, tracking_uri=args.tracking_uri)
     (plan,), trace = policy.assign_with_trace([ae.load_context(args.context, scenario=policy.scenario)], decoding,
                                               seed=args.seed)
     if trace is not None and args.search:  # the search's progress, on stderr: stdout may be the plan
-        start, *steps = trace[0]
-        print(f"search@{args.search}: start {start:.1f}; after each proposal "
-              + ", ".join(f"{s:.1f}" for s in steps), file=sys.stderr)
-    elif trace is not None:  # each pass's score, on stderr: stdout may be the plan
-        reference, *passes = trace[0]
-        print(f"{policy.policy.config.reference} (reference): {reference:.1f}; "
-              + "; ".join(f"pass {n}: {s:.1f}" for n, s in enumerate(passes, 1))
-              + ("; +best keeps the reference" if args.best and reference > passes[-1] else ""), file=sys.stderr)
+        print(f"search@{args.search}: start {trace[0].start:.1f}; after each proposal "
+              + ", ".join(f"{s:.1f}" for s in trace[0].after_proposal), file=sys.stderr)
+    elif trace is not None:  # each pass's score, and which plan is written
+        print(_passes_line(trace[0], policy.policy.config.reference), file=sys.stderr)
     return write_plan(plan, args.out, policy.name)
+
+
+def _passes_line(trace, reference: str) -> str:
+    """One line of a :class:`~aehrl_core.planning.assign.PassTrace`: the reference's score and each pass's; where the
+    reference scores more, that its plan is the one written."""
+    line = f"{reference} (reference): {trace.reference:.1f}; " + "; ".join(
+        f"pass {n}: {s:.1f}" for n, s in enumerate(trace.passes, 1))
+    if trace.fallback:
+        line += (f"; the reference's plan scores more than the model's ({trace.reference:.1f} > "
+                 f"{trace.decoded.score:.1f}): the plan written is {reference}'s")
+    return line
 
 
 def check_device(value: str) -> None:

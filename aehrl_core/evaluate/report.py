@@ -16,6 +16,9 @@ from aehrl_core.evaluate.stats import mean_std
 
 FORMAT = "aehrl-evaluation/1"
 METRICS = ("expected", "normalised", "sampled", "makespan", "seconds")
+#: per-context metrics only some contenders have: the scenario's upper bound (its hook), and a reference model's one
+#: pass before its fallback to the reference's plan (its expected score, makespan, and 1 where it fell back)
+OPTIONAL = ("bound", "decoded", "decoded_makespan", "fallback")
 
 
 @dataclass
@@ -36,7 +39,9 @@ def build(scenario: Scenario, seed: int, episodes: int, results: list[ContenderR
 
 
 def summarise(per_context: dict[str, list[float]]) -> dict[str, float]:
-    """The report's summary of one contender; ``bound_mean`` and ``ratio_to_bound`` only where bounds are known."""
+    """The report's summary of one contender; ``bound_mean`` and ``ratio_to_bound`` only where bounds are known,
+    ``decoded_aps``, ``decoded_makespan_mean`` and ``fallback_share`` only for a reference model (its one pass
+    before the fallback, and the share of contexts where its reference's plan was returned)."""
     aps, aps_std = mean_std(per_context["expected"])
     sampled, sampled_std = mean_std(per_context["sampled"])
     summary = {"aps": aps, "aps_std": aps_std, "normalised_mean": float(np.mean(per_context["normalised"])),
@@ -49,6 +54,10 @@ def summarise(per_context: dict[str, list[float]]) -> dict[str, float]:
         ratios = bound_ratios(per_context["expected"], bounds)
         if ratios:
             summary["ratio_to_bound"] = float(np.mean(ratios))
+    if per_context.get("decoded"):
+        summary["decoded_aps"] = float(np.mean(per_context["decoded"]))
+        summary["decoded_makespan_mean"] = float(np.mean(per_context["decoded_makespan"]))
+        summary["fallback_share"] = float(np.mean(per_context["fallback"]))
     return summary
 
 

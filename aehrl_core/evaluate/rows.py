@@ -22,8 +22,10 @@ def score_row(scenario: Scenario, context, plan, seed: int, index: int, seconds:
 
 def learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list[int], chunk: int = 50):
     """Yield ``(index, row)``: plans decoded as the contender's decoding says, in batches; time per plan = batch time
-    / size."""
-    from aehrl_core.planning.assign import load_policy  # defers torch: the baseline workers import score_row
+    / size. A reference model's rows also hold its one pass before the fallback to its reference's plan
+    (:class:`~aehrl_core.planning.assign.PassTrace`): ``decoded``, ``decoded_makespan`` and ``fallback`` (1 where
+    the reference's plan was returned)."""
+    from aehrl_core.planning.assign import PassTrace, load_policy  # defers torch: the baseline workers import score_row
 
     policy = load_policy(contender.source, scenario=scenario)
     if todo:  # torch's first calls allocate and pick kernels: time plans after that warm-up
@@ -32,7 +34,11 @@ def learned_rows(contender: Contender, scenario: Scenario, seed: int, todo: list
         indices = todo[start:start + chunk]
         contexts = [scenario.context("evaluation", seed, n) for n in indices]
         t0 = time.perf_counter()
-        plans = policy.assign_many(contexts, contender.decoding, seed=seed)
+        plans, trace = policy.assign_with_trace(contexts, contender.decoding, seed=seed)
         per_plan = (time.perf_counter() - t0) / len(indices)
-        for n, context, plan in zip(indices, contexts, plans):
-            yield n, score_row(scenario, context, plan, seed, n, per_plan)
+        for k, (n, context, plan) in enumerate(zip(indices, contexts, plans)):
+            row = score_row(scenario, context, plan, seed, n, per_plan)
+            if trace is not None and isinstance(passes := trace[k], PassTrace):
+                row.update(decoded=passes.decoded.score, decoded_makespan=passes.decoded.makespan,
+                           fallback=float(passes.fallback))
+            yield n, row

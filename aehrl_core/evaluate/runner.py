@@ -81,7 +81,8 @@ def _evaluate_contender(contender: Contender, scenario: Scenario, seed: int, epi
             raise_dropped_interrupt()
     bar.close()
     per_context = {m: [rows[n][m] for n in range(episodes)] for m in report.METRICS}
-    bounds = [rows[n].get("bound") for n in range(episodes)]  # none: no hook, or parts from before it
-    if all(b is not None for b in bounds):
-        per_context["bound"] = bounds
+    for m in report.OPTIONAL:  # none: no bound hook or no reference plan, or parts from before them
+        values = [rows[n].get(m) for n in range(episodes)]
+        if all(v is not None for v in values):
+            per_context[m] = values
     return report.ContenderResult(contender, report.summarise(per_context), per_context)

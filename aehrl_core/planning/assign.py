@@ -15,7 +15,8 @@ import math
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from dataclasses import dataclass
+from typing import Any, NamedTuple, Union
 
 import numpy as np
 import torch
@@ -25,7 +26,7 @@ from aehrl_core.config.inputs import load_context
 from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.domain.scenario import CompiledContext, Scenario, ScenarioLike
+from aehrl_core.domain.scenario import CompiledContext, Expected, Scenario, ScenarioLike
 from aehrl_core.errors import ArgumentError, RegistryError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
@@ -33,7 +34,7 @@ from aehrl_core.models.reference import Choice, describe, reference_for
 from aehrl_core.planning.decoding import Decoding, at_least
 from aehrl_core.planning.planners import planner_folder
 from aehrl_core.plugins import default_plugins
-from aehrl_core.planning.search import guided
+from aehrl_core.planning.search import SearchTrace, guided
 from aehrl_core.train import checkpoint as ck
 
 #: elements of the dihedral group of the square: rotations by 0, 90, 180, 270 degrees, then the same
@@ -144,20 +145,44 @@ def map_forward(scenario: Scenario, choice: dict[str, np.ndarray], transform: Tr
     return out
 
 
+@dataclass(frozen=True)
+class PassTrace:
+    """How a reference model's passes planned one context (docs/model.md §6.7), and whether its reference won.
+
+    The model's own plan is its best over the passes (:attr:`decoded`); where the reference's plan scores more it
+    is returned instead (:attr:`fallback`), so the one pass is never worse than the plan it reads. ``decoded`` is
+    the one pass before that fallback, which benchmarks and evaluations report beside it.
+    """
+
+    reference: float  #: the reference plan's expected score
+    passes: tuple[float, ...]  #: after each pass, the best expected score of the model's own plans so far
+    decoded: Expected  #: the model's own best plan, before the fallback: its expected score and makespan
+    fallback: bool  #: the reference's plan was returned: it scores more than the model's own
+
+    @property
+    def score(self) -> float:
+        """The expected score of the plan returned (before any polish)."""
+        return self.reference if self.fallback else self.decoded.score
+
+
+#: per context, how its plan was reached: a reference model's passes, or the search the policy guides
+Trace = Union[list[PassTrace], list[SearchTrace]]
+
+
 class Decoded(NamedTuple):
-    """Index arrays per context and, for a reference model, its trace (see :class:`Assignment`)."""
+    """Index arrays per context and, for a reference model or a search, its trace (see :class:`Assignment`)."""
 
     choices: list[Choice]
-    trace: list[list[float]] | None
+    trace: Trace | None
 
 
 class Assignment(NamedTuple):
     """What :meth:`TrainedPolicy.assign_with_trace` planned: a plan per context, and how it got there."""
 
     plans: list[Plan]
-    #: per context, a reference model's reference score then the best expected score after each pass; None for
-    #: a model without a reference
-    trace: list[list[float]] | None
+    #: per context a :class:`PassTrace` (a reference model) or a :class:`~aehrl_core.planning.search.SearchTrace`
+    #: (``search=CALLS``); None for a model without a reference
+    trace: Trace | None
 
 
 class TrainedPolicy:
@@ -196,16 +221,17 @@ class TrainedPolicy:
         return [[g] + drawn[r * (samples - 1):(r + 1) * (samples - 1)] for r, g in enumerate(greedy)]
 
     def _best(self, compiled: CompiledContext, candidates: list[list[Choice]], plans: list[Transform]
-              ) -> tuple[Choice, float]:
-        """The best of one context's copies' ``candidates``, mapped back, and its expected score (ties: the first)."""
-        best, score = None, -math.inf
+              ) -> tuple[Choice, Expected]:
+        """The best of one context's copies' ``candidates``, mapped back, and its expected score and makespan (ties:
+        the first)."""
+        best, found = None, Expected(-math.inf, math.nan)
         for copy, t in zip(candidates, plans):
             for ch in copy:
                 back = map_back(self.scenario, ch, t)
-                s = self.scenario.expected(compiled, back).score
-                if s > score:
-                    best, score = back, s
-        return best, score
+                expected = self.scenario.expected(compiled, back)
+                if expected.score > found.score:
+                    best, found = back, expected
+        return best, found
 
     def _choices(self, contexts: Sequence[Context], samples: int, seed: int, augment: int = 1,
                  symmetries: bool = True) -> list[Choice]:
@@ -223,13 +249,13 @@ class TrainedPolicy:
                 for n, (c, ts) in enumerate(zip(contexts, plans))]
 
     def _passes(self, contexts: Sequence[Context], *, samples: int, seed: int, augment: int, symmetries: bool,
-                passes: int, best: bool) -> Decoded:
+                passes: int) -> Decoded:
         """A reference model's plans (docs/model.md §6.7): ``passes`` decodings, each against the best plan so far.
 
         Pass 1 decodes against the hierarchy's reference (its baseline's plan); each pass decodes every copy as
         :meth:`_choices` does and keeps its best plan if it beats the best so far, which becomes the next pass's
-        reference. The result is a decoded plan, never the reference, unless ``best`` also lets the reference win
-        (``+best``: then it is never worse than the reference).
+        reference. The result is the best decoded plan, or the reference's where that scores more (ties: the
+        decoded one), so it is never worse than the reference; the trace says which (:class:`PassTrace`).
         """
         compiled = [self.scenario.compile(c) for c in contexts]
         refs = [reference_for(self.scenario, c, self.policy.config.reference, k) for c, k in zip(contexts, compiled)]
@@ -239,8 +265,8 @@ class TrainedPolicy:
         copied = [compiled[n // augment] if t == (0, None) else self.scenario.compile(c)
                   for n, (c, t) in enumerate(zip(copies, flat))]
         kept: list[Choice] = [r.choice for r in refs]
-        scores = [-math.inf] * len(contexts)
-        trace = [[r.score] for r in refs]
+        found = [Expected(-math.inf, math.nan)] * len(contexts)
+        after: list[list[float]] = [[] for _ in contexts]
         gen = torch.Generator().manual_seed(seed)
         for step in range(passes):
             # the first pass reads the reference as reference_for described it: one simulation less a context
@@ -249,13 +275,12 @@ class TrainedPolicy:
                           for n, (copy, t, k) in enumerate(zip(copies, flat, copied))]
             rows = self._candidates(self.policy.batch(copies, references), samples, gen)
             for n, ts in enumerate(plans):
-                choice, score = self._best(compiled[n], rows[n * augment:(n + 1) * augment], ts)
-                if score > scores[n]:
-                    kept[n], scores[n] = choice, score
-                trace[n].append(scores[n])
-        if best:
-            kept = [r.choice if r.score > s else ch for r, s, ch in zip(refs, scores, kept)]
-        return Decoded(kept, trace)
+                choice, expected = self._best(compiled[n], rows[n * augment:(n + 1) * augment], ts)
+                if expected.score > found[n].score:
+                    kept[n], found[n] = choice, expected
+                after[n].append(found[n].score)
+        trace = [PassTrace(r.score, tuple(a), f, r.score > f.score) for r, a, f in zip(refs, after, found)]
+        return Decoded([r.choice if t.fallback else ch for r, t, ch in zip(refs, trace, kept)], trace)
 
     def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
         try:
@@ -266,13 +291,13 @@ class TrainedPolicy:
         return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
 
     def _search(self, contexts: Sequence[Context], calls: int, seed: int) -> Decoded:
-        """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations; its trace
-        is the start's score then the best after each proposal."""
+        """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations, and its
+        trace."""
         if not self.policy.proposes:
             raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
                                 "model whose policy declares `proposes` (docs/hooks.md)")
         out = [guided(self.policy, self.scenario, c, calls, seed=seed) for c in contexts]
-        return Decoded([choice for choice, _ in out], [[t.start, *t.after_proposal] for _, t in out])
+        return Decoded([choice for choice, _ in out], [t for _, t in out])
 
     def assign_with_trace(self, contexts: Sequence[Context], decoding: Decoding = Decoding(), *,
                           seed: int = 0) -> Assignment:
@@ -285,10 +310,10 @@ class TrainedPolicy:
         elif self.policy.has_reference:
             passes = at_least("passes", self.policy.config.passes if d.passes is None else d.passes, 1)
             choices, trace = self._passes(contexts, samples=d.samples, seed=seed, augment=d.augment,
-                                          symmetries=d.symmetries, passes=passes, best=d.best)
-        elif d.passes not in (None, 1) or d.best:
-            raise ArgumentError(f"{self.name} has no reference plan: passes and +best need a hierarchy with "
-                                "`reference:` (docs/model.md §6.7)")
+                                          symmetries=d.symmetries, passes=passes)
+        elif d.passes not in (None, 1):
+            raise ArgumentError(f"{self.name} has no reference plan: passes need a hierarchy with `reference:` "
+                                "(docs/model.md §6.7)")
         else:
             choices, trace = self._choices(contexts, d.samples, seed, d.augment, d.symmetries), None
         if d.polish:
@@ -300,7 +325,7 @@ class TrainedPolicy:
         """Plans for several contexts of one team size, decoded as one batch (see :meth:`assign`).
 
         Raises :class:`ArgumentError` (a ``ValueError``) for a negative ``seed``, symmetries a context does not
-        allow, or passes and ``best`` for a model without a reference.
+        allow, or passes for a model without a reference.
         """
         return self.assign_with_trace(contexts, decoding, seed=seed).plans
 
@@ -310,10 +335,10 @@ class TrainedPolicy:
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
         permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
         simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
-        A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each pass
-        against the best plan so far; ``best`` also keeps the reference where it scores more. ``search``: instead,
-        that many simulations of the search the policy guides (aehrl_core/planning/search.py), never worse than the
-        reference.
+        A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each
+        pass against the best plan so far, and keeps its reference's plan where that scores more: never worse than
+        the reference (:meth:`assign_with_trace` says where). ``search``: instead, that many simulations of the search
+        the policy guides (aehrl_core/planning/search.py), never worse than the reference.
         """
         return self.assign_many([load_context(context, scenario=self.scenario)], decoding, seed=seed)[0]
 

@@ -13,9 +13,11 @@ setting            in a name             what it does
 ``polish=CALLS``   ``+polishCALLS``      then the scenario's local search from the best plan, CALLS simulations
 ``passes=K``       ``+passesK``          a reference model's decodings, each against the best plan so far
                                          (None: its hierarchy's)
-``best=True``      ``+best``             a reference model keeps its reference where that scores more
 ``search=CALLS``   ``+search@CALLS``     instead, CALLS simulations of the search the policy guides; on its own
 =================  ====================  ==========================================================================
+
+A reference model always keeps its reference's plan where that scores more than its own (``+best`` was that
+setting; a name with it is refused with one line saying so).
 
 :class:`ContenderName` is what ``aehrl evaluate`` reads: ``RUN[+SETTING...]`` for a learned contender,
 ``NAME[@BUDGET]`` for a baseline. Torch-free: the evaluation's baseline workers and the pictures read names too.
@@ -35,9 +37,10 @@ from aehrl_core.errors import ArgumentError
 _SETTING = re.compile(r"(aug|samples|polish|passes|search@)(\d+)|(best|nosymmetries)")
 #: a name's setting -> the field it sets
 _FIELD = {"aug": "augment", "samples": "samples", "polish": "polish", "passes": "passes", "search": "search",
-          "best": "best", "nosymmetries": "symmetries"}
-_KNOWN = ("+augK, +samplesN, +polishCALLS, +passesK with whole numbers, +best, +nosymmetries, and +search@CALLS on "
-          "its own")
+          "nosymmetries": "symmetries"}
+_KNOWN = "+augK, +samplesN, +polishCALLS, +passesK with whole numbers, +nosymmetries, and +search@CALLS on its own"
+#: what a name with ``+best`` (and ``aehrl assign --best``) is told
+ALWAYS_BEST = "is always on now: a model with a reference plan never returns a plan worse than its reference's"
 
 
 def at_least(name: str, value: Any, least: int) -> int:
@@ -57,7 +60,6 @@ class Decoding:
     samples: int = 1
     polish: int = 0
     passes: int | None = None
-    best: bool = False
     search: int = 0
     symmetries: bool = True
 
@@ -66,12 +68,10 @@ class Decoding:
             object.__setattr__(self, name, at_least(name, getattr(self, name), least))
         if self.passes is not None:
             object.__setattr__(self, "passes", at_least("passes", self.passes, 1))
-        for name in ("best", "symmetries"):
-            if not isinstance(getattr(self, name), bool):
-                raise ArgumentError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        if not isinstance(self.symmetries, bool):
+            raise ArgumentError(f"symmetries must be True or False, got {self.symmetries!r}")
         if self.search and self.replace(search=0, symmetries=True) != Decoding():
-            raise ArgumentError("search@CALLS plans on its own: no samples, augment, polish, passes or +best "
-                                "beside it")
+            raise ArgumentError("search@CALLS plans on its own: no samples, augment, polish or passes beside it")
 
     def replace(self, **changes: Any) -> Decoding:
         """This decoding with ``changes``."""
@@ -92,6 +92,8 @@ class Decoding:
             if match is None:
                 raise ArgumentError(f"{who}: unknown setting '+{setting}' (known: {_KNOWN})")
             key = match.group(1).rstrip("@") if match.group(3) is None else match.group(3)
+            if key == "best":
+                raise ArgumentError(f"{who}: '+best' {ALWAYS_BEST}; drop it")
             if key in seen:
                 raise ArgumentError(f"{who}: '+{key}' given twice")
             if match.group(3) is None:
@@ -100,7 +102,7 @@ class Decoding:
                     raise ArgumentError(f"{who}: '+{setting}' must be at least 1")
                 seen[key] = value
             else:
-                seen[key] = key == "best"  # +best sets best, +nosymmetries clears symmetries
+                seen[key] = False  # +nosymmetries: permutations only
         if "search" in seen and len(seen) > 1:
             raise ArgumentError(f"{who}: '+search@CALLS' plans on its own, without other settings")
         return cls(**{_FIELD[key]: value for key, value in seen.items()})
@@ -111,7 +113,6 @@ class Decoding:
                  f"+samples{self.samples}" if self.samples != 1 else "",
                  f"+polish{self.polish}" if self.polish else "",
                  f"+passes{self.passes}" if self.passes is not None else "",
-                 "+best" if self.best else "",
                  f"+search@{self.search}" if self.search else "",
                  "+nosymmetries" if not self.symmetries else ""]
         return "".join(parts)

@@ -1,7 +1,8 @@
 """Whole-plan options (docs/model.md §6.7): a reference plan above the first option, the non-autoregressive policy,
 passes. The untrained model plans what its reference plans; sampling and scoring given actions compute one
 distribution; several plans per context share one encoding without changing it; passes never lose the best
-plan so far, and a contender's score is its own plan's unless its name says ``+best``.
+plan so far, and a reference model never returns a plan worse than its reference's, saying where it did not return
+its own.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import torch
 
 from aehrl_core.errors import ArgumentError
 from aehrl_core.planning.decoding import Decoding
-from helpers import WP_SMALL
+from helpers import WP_SMALL, assert_one_line_error, run_cli
 
 ATOL = 1e-5
 
@@ -110,34 +111,99 @@ def trained_small(build, setting_a, tmp_path_factory):
     return TrainedPolicy(policy, setting_a, {"model": "WP1-small"}, "memory")
 
 
-def test_passes_keep_the_best_plan_so_far_and_best_keeps_the_reference(trained_small, setting_a, contexts_a):
+def test_passes_keep_the_best_plan_so_far_and_never_return_less_than_the_reference(trained_small, setting_a,
+                                                                                    contexts_a):
     # an untrained bias of 3 copies the reference; weaken it so that passes have something to choose
     with torch.no_grad():
         for b in trained_small.policy.options[0].policy.bias.values():
             b.fill_(0.5)
     plans, trace = trained_small.assign_with_trace(contexts_a, Decoding(passes=3, samples=4), seed=1)
     for n, (context, plan) in enumerate(zip(contexts_a, plans)):
-        reference, *after = trace[n]
+        after = list(trace[n].passes)
         assert after == sorted(after) and len(after) == 3  # the best so far never drops
-        assert setting_a.simulate(context, plan).expected == pytest.approx(after[-1], abs=1e-9)
-    one, trace = trained_small.assign_with_trace(contexts_a)  # one greedy pass: the decoded plan's score, raw
-    best = trained_small.assign_many(contexts_a, Decoding(best=True))
+        assert trace[n].decoded.score == after[-1]
+        assert setting_a.simulate(context, plan).expected == pytest.approx(max(after[-1], trace[n].reference),
+                                                                          abs=1e-9)
+    one, trace = trained_small.assign_with_trace(contexts_a)  # one greedy pass
     for n, context in enumerate(contexts_a):
-        reference, raw = trace[n]
-        mine = setting_a.simulate(context, one[n]).expected
-        assert mine == pytest.approx(raw, abs=1e-9)
-        assert setting_a.simulate(context, best[n]).expected == pytest.approx(max(raw, reference), abs=1e-9)
+        result = setting_a.simulate(context, one[n])
+        assert result.expected == pytest.approx(max(trace[n].decoded.score, trace[n].reference), abs=1e-9)
+        assert trace[n].fallback == (trace[n].reference > trace[n].decoded.score)
+        assert trace[n].score == pytest.approx(result.expected, abs=1e-9)
+
+
+def _worse_than_the_reference(trained, monkeypatch, context):
+    """Make every plan ``trained`` decodes the random baseline's, which scores less than its reference (greedy's);
+    returns that plan's index arrays and the reference."""
+    from aehrl_core.models.reference import reference_for
+
+    scenario = trained.scenario
+    compiled = scenario.compile(context)
+    reference = reference_for(scenario, context, trained.policy.config.reference, compiled)
+    random = scenario.plugins.baselines.get("random")(scenario, context, seed=0)
+    worse = {f: np.asarray(a) for f, a in scenario.check(random, context).choice.items()}
+    assert scenario.expected(compiled, worse).score < reference.score
+    monkeypatch.setattr(trained, "_candidates", lambda batch, samples, generator: [[worse]] * batch.size)
+    return worse, reference
+
+
+def test_where_the_reference_scores_more_its_plan_is_returned_and_the_trace_says_so(trained_small, setting_a,
+                                                                                    contexts_a, monkeypatch):
+    context = contexts_a[0]
+    worse, reference = _worse_than_the_reference(trained_small, monkeypatch, context)
+    (plan,), (trace,) = trained_small.assign_with_trace([context])
+    assert trace.fallback and trace.reference == reference.score
+    assert trace.decoded.score == setting_a.expected(setting_a.compile(context), worse).score < trace.reference
+    assert {f: list(a) for f, a in setting_a.check(plan, context).choice.items()} == \
+        {f: list(a) for f, a in reference.choice.items()}  # the reference's plan, not the model's
+    assert setting_a.simulate(context, plan).expected == pytest.approx(reference.score, abs=1e-9)
+
+
+def test_aehrl_assign_says_where_it_wrote_the_references_plan(trained_small, setting_a, contexts_a, monkeypatch,
+                                                             tmp_path):
+    from aehrl_core.cli import learn
+
+    context = contexts_a[0]
+    _, reference = _worse_than_the_reference(trained_small, monkeypatch, context)
+    monkeypatch.setattr(learn.ae, "load_policy", lambda *a, **k: trained_small)
+    path = tmp_path / "c.context.json"
+    path.write_text(context.model_dump_json(), encoding="utf-8")
+    done = run_cli("assign", "memory", path, "--out", tmp_path / "plan.json")
+    assert done.returncode == 0, done.stderr
+    line = done.stderr.strip()
+    assert "\n" not in line and line.startswith(f"greedy (reference): {reference.score:.1f}; pass 1: ")
+    assert line.endswith("the plan written is greedy's")
+    assert_one_line_error(run_cli("assign", "memory", path, "--best"), "--best is always on now")
+
+
+def test_an_evaluation_reports_the_one_pass_before_the_fallback(trained_small, setting_a, monkeypatch):
+    from aehrl_core.evaluate import rows
+    from aehrl_core.evaluate.contenders import Contender
+    from aehrl_core.evaluate.report import summarise
+
+    import aehrl_core.planning.assign as assign_module
+
+    monkeypatch.setattr(assign_module, "load_policy", lambda *a, **k: trained_small)  # what learned_rows loads
+    context = setting_a.context("evaluation", 0, 0)
+    _worse_than_the_reference(trained_small, monkeypatch, context)
+    contender = Contender("WP1-small", "learned", "memory")
+    (n, row), = rows.learned_rows(contender, setting_a, 0, [0])
+    assert n == 0 and row["fallback"] == 1.0 and row["decoded"] < row["expected"]
+    per_context = {m: [row[m]] * 2 for m in row}
+    summary = summarise(per_context)
+    assert summary["fallback_share"] == 1.0 and summary["decoded_aps"] < summary["aps"]
 
 
 def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setting_a, contexts_a, monkeypatch):
-    """Pass 1 decodes against greedy's plan, pass 2 against pass 1's best plan (what ``passes=1`` returns)."""
+    """Pass 1 decodes against greedy's plan, pass 2 against pass 1's best plan (what ``passes=1`` returns where it
+    does not fall back to greedy's, which the next pass never reads)."""
     from aehrl_core.planning.assign import TrainedPolicy
 
     trained = TrainedPolicy(build(WP_SMALL), setting_a, {"model": "WP1-small"}, "memory")
     with torch.no_grad():  # no bonus on the reference's choice: pass 1's plans are not greedy's
         for b in trained.policy.options[0].policy.bias.values():
             b.fill_(0.0)
-    first = trained.assign_many(contexts_a, Decoding(passes=1, samples=4), seed=1)
+    first, trace = trained.assign_with_trace(contexts_a, Decoding(passes=1, samples=4), seed=1)
     seen = []  # the reference plan of every batch the policy decodes, per field (contexts, j)
     forward = trained.policy.forward
     monkeypatch.setattr(trained.policy, "forward",
@@ -151,27 +217,31 @@ def test_each_pass_decodes_against_the_best_plan_of_the_pass_before(build, setti
     best_of_one = [lists(plan, c) for plan, c in zip(first, contexts_a)]
     assert len(seen) == 2  # one forward pass per pass: greedy and sampled plans together
     assert [{f: seen[0][f][n] for f in seen[0]} for n in range(len(contexts_a))] == greedy
-    assert [{f: seen[1][f][n] for f in seen[1]} for n in range(len(contexts_a))] == best_of_one
-    assert best_of_one != greedy  # pass 1 changed something, so the two references differ
+    second = [{f: seen[1][f][n] for f in seen[1]} for n in range(len(contexts_a))]
+    for n, context in enumerate(contexts_a):  # pass 1's own best plan, whether or not passes=1 returns it
+        assert setting_a.expected(setting_a.compile(context), second[n]).score == trace[n].decoded.score
+        if not trace[n].fallback:
+            assert second[n] == best_of_one[n]
+    assert second != greedy  # pass 1 changed something, so the two references differ
 
 
-def test_passes_and_best_need_a_reference(build, setting_a, contexts_a):
+def test_passes_need_a_reference(build, setting_a, contexts_a):
     from aehrl_core.planning.assign import TrainedPolicy
 
     plain = TrainedPolicy(build("atrl"), setting_a, {"model": "AtRL"}, "memory")
     with pytest.raises(ArgumentError, match="no reference plan"):
         plain.assign_many(contexts_a[:1], Decoding(passes=2))
-    with pytest.raises(ArgumentError, match="no reference plan"):
-        plain.assign_many(contexts_a[:1], Decoding(best=True))
+    (plan,), trace = plain.assign_with_trace(contexts_a[:1])
+    assert trace is None  # no reference, nothing to fall back to
 
 
-def test_contender_names_carry_passes_and_best():
+def test_contender_names_carry_passes_and_an_old_best_is_told_it_is_always_on():
     from aehrl_core.planning.decoding import ContenderName
 
     assert ContenderName.parse("runs/wp1+passes4+samples16") == ContenderName("runs/wp1", Decoding(samples=16,
                                                                                                    passes=4))
-    assert ContenderName.parse("runs/wp1+best") == ContenderName("runs/wp1", Decoding(best=True))
-    for bad, what in (("runs/wp1+passes0", "at least 1"), ("runs/wp1+best+best", "given twice"),
-                      ("runs/wp1+bests", "unknown setting")):
-        with pytest.raises(ArgumentError, match=what):
+    for bad, what in (("runs/wp1+passes0", "at least 1"), ("runs/wp1+passes2+passes2", "given twice"),
+                      ("runs/wp1+bests", "unknown setting"), ("runs/wp1+best", "'\\+best' is always on now")):
+        with pytest.raises(ArgumentError, match=what) as info:
             ContenderName.parse(bad)
+        assert "\n" not in str(info.value)

@@ -103,8 +103,7 @@ def test_assign_plans_with_the_search_and_refuses_it_for_a_model_that_does_not_p
     trained = TrainedPolicy(wp1, setting_a, {"model": "WP1"}, "")
     context = setting_a.context("evaluation", 0, 1)
     (plan,), trace = trained.assign_with_trace([context], Decoding(search=40), seed=2)
-    start, *steps = trace[0]
-    assert setting_a.simulate(context, plan).expected >= max([start, *steps]) - 1e-9
+    assert setting_a.simulate(context, plan).expected >= max([trace[0].start, *trace[0].after_proposal]) - 1e-9
     assert trained.assign(context, Decoding(search=40), seed=2).model_dump() == plan.model_dump()  # deterministic
     with pytest.raises(ArgumentError, match="on its own"):
         trained.assign(context, Decoding(search=40, samples=4))

@@ -97,4 +97,4 @@ def test_a_reference_without_the_outcome_hook_enters_through_its_decisions_alone
     rows = [json.loads(line) for line in (run.out / "metrics.jsonl").read_text().splitlines()]
     assert 0 <= rows[0]["val/changed_vs_reference"] <= 1 and rows[0]["val/reference_score_mean"] > 0
     plans, trace = ae.load_policy(run.out).assign_with_trace(contexts, Decoding(samples=2))
-    assert len(plans) == 2 and all(len(t) == 3 for t in trace)  # the reference's score, then two passes
+    assert len(plans) == 2 and all(len(t.passes) == 2 for t in trace)  # the reference's score, then two passes
