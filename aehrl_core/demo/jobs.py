@@ -54,10 +54,9 @@ def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namesp
     """The training of a model: none where it is finished (every iteration, its artifacts, its MLflow run ended
     FINISHED), a resume where it was stopped short of that, a new one where it never reached a checkpoint."""
     if (run_dir / ck.STATE).is_file():
-        state = ck.load_tensors(run_dir / ck.STATE)
-        done = int(state["trainer"]["iteration"])
-        run = json.loads(state["run"])
-        if done >= iterations and run.get("finished") and tracker.status(run["run_id"]) == "FINISHED":
+        run = ck.load_state(run_dir / ck.STATE).run
+        done = run.iterations
+        if done >= iterations and run.finished and tracker.status(run.run_id) == "FINISHED":
             return None, f"already trained ({done} iterations)"
         return ("train", {"resume": str(run_dir), "iterations": iterations, "progress": False}), \
             f"resumed at iteration {done}"

@@ -15,7 +15,7 @@ import pickle
 import platform
 import re
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy
 import torch
@@ -23,7 +23,7 @@ import torch
 from aehrl_core.errors import CheckpointError
 from aehrl_core.files import atomic_write
 from aehrl_core.train.run_folder import (  # noqa: F401 -- re-exported: a run folder's files, as ck.META etc.
-    FORMAT, HISTORY, META, STATE, WEIGHTS, load_history, load_meta, save_meta)
+    FORMAT, HISTORY, META, STATE, WEIGHTS, RunState, load_history, load_meta, save_meta)
 from aehrl_core.version import __version__
 
 
@@ -46,6 +46,24 @@ def load_tensors(path: Path, *, map_location: str | torch.device = "cpu") -> Any
     except Exception:  # noqa: BLE001 -- EOFError, KeyError, zip RuntimeErrors: all say "not torch.save output"
         raise CheckpointError(f"{path}: not a readable weights file (empty, truncated or not written by "
                               "torch.save)") from None
+
+
+class Saved(NamedTuple):
+    """What ``checkpoint.pt`` holds: the trainer's state (weights, optimiser, RNGs, iteration) and the run's."""
+
+    trainer: dict[str, Any]
+    run: RunState
+
+
+def save_state(saved: Saved, path: Path) -> None:
+    """Write ``checkpoint.pt``: the trainer's tensors, and the run's state as JSON beside them."""
+    save_tensors({"trainer": saved.trainer, "run": saved.run.to_json()}, path)
+
+
+def load_state(path: Path, *, map_location: str | torch.device = "cpu") -> Saved:
+    """Read ``checkpoint.pt`` (:func:`load_tensors`: plain tensors only)."""
+    saved = load_tensors(path, map_location=map_location)
+    return Saved(saved["trainer"], RunState.from_json(saved["run"]))
 
 
 def check_fits(weights: Any, expected: dict[str, torch.Tensor], path: Path, model: str) -> None:

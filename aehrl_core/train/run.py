@@ -40,6 +40,7 @@ from aehrl_core.tracking import TAG_KIND, TAG_MODEL, TAG_OUT, TAG_SEED, TAG_SETT
 from aehrl_core.train import checkpoint as ck
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.rollout import Scorer
+from aehrl_core.train.run_folder import RunMeta, RunState
 from aehrl_core.train.trainer import PPOTrainer
 
 
@@ -95,15 +96,28 @@ def _merged(old: Any, new: Any) -> Any:
     return copy.deepcopy(new)
 
 
+@dataclass
+class Setup:
+    """What a run trains: the hierarchy, the scenario, the seed, the trainer's class and config, and the run its
+    weights start from (``init``: a fine-tune; recorded on a resume, not loaded again)."""
+
+    hierarchy: HierarchyConfig
+    scenario: Scenario
+    seed: int
+    trainer_cls: Any
+    config: Any
+    init: str | None = None
+
+    def meta(self) -> RunMeta:
+        """The run's description, as its ``model.yaml`` has it."""
+        h = self.hierarchy
+        return RunMeta(h.name, self.scenario.name, self.seed, h.model_dump(mode="json"),
+                       {"type": h.trainer.type, **self.config.model_dump(mode="json")},
+                       self.scenario.config.model_dump(mode="json"), ck.versions(), self.init)
+
+
 def _default_out(hierarchy: HierarchyConfig, scenario: Scenario, seed: int) -> Path:
     return Path("runs") / f"{hierarchy.name.lower()}-{scenario.name}-s{seed}"
-
-
-def _meta(hierarchy: HierarchyConfig, scenario: Scenario, config: PPOConfig, seed: int, **extra) -> dict[str, Any]:
-    return {"format": ck.FORMAT, "model": hierarchy.name, "setting": scenario.name, "seed": seed,
-            "hierarchy": hierarchy.model_dump(mode="json"),
-            "trainer": {"type": hierarchy.trainer.type, **config.model_dump(mode="json")},
-            "scenario": scenario.config.model_dump(mode="json"), "versions": ck.versions(), **extra}
 
 
 def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: ScenarioLike = "setting_a", *,
@@ -123,36 +137,36 @@ def train(hierarchy: str | Path | HierarchyConfig | None = None, scenario: Scena
         raise AehrlError("resume continues a run, init starts one: not both")
     if resume is not None:
         out = Path(resume)
-        hierarchy_cfg, scenario, seed, trainer_cls, config, init = _resumed(out, overrides, plugins)
+        setup = _resumed(out, overrides, plugins)
     else:
-        hierarchy_cfg, scenario, trainer_cls, config = _fresh(hierarchy, scenario, overrides, plugins)
-        out = Path(out) if out is not None else _default_out(hierarchy_cfg, scenario, seed)
+        setup = _fresh(hierarchy, scenario, seed, overrides, plugins, init)
+        out = Path(out) if out is not None else _default_out(setup.hierarchy, setup.scenario, seed)
         if (out / ck.STATE).exists() or (out / ck.META).exists():
             raise AehrlError(f"{out}: holds a run already; continue it with --resume {out} or choose another --out")
-    _check_runnable(hierarchy_cfg, scenario, device)
+    _check_runnable(setup.hierarchy, setup.scenario, device)
+    config = setup.config
     torch.set_num_threads(config.threads)
-    policy = build_policy(hierarchy_cfg, scenario, plugins, seed=seed).to(device)
+    policy = build_policy(setup.hierarchy, setup.scenario, plugins, seed=setup.seed).to(device)
     if init is not None and resume is None:
         ck.load_meta(Path(init))  # a run's folder, or a one-line error
-        ck.load_weights(policy, Path(init), hierarchy_cfg.name, map_location=device)
-    with Scorer(scenario, config.workers) as scorer:
-        trainer = trainer_cls(policy, scenario, config, seed=seed, scorer=scorer, device=device)
-        state: dict[str, Any] = {"history": [], "best": None, "run_id": None}
+        ck.load_weights(policy, Path(init), setup.hierarchy.name, map_location=device)
+    with Scorer(setup.scenario, config.workers) as scorer:
+        trainer = setup.trainer_cls(policy, setup.scenario, config, seed=setup.seed, scorer=scorer, device=device)
+        state = RunState()
         if resume is not None:
-            saved = ck.load_tensors(out / ck.STATE, map_location=device)
-            trainer.load_state_dict(saved["trainer"])
-            state = json.loads(saved["run"])
-            if state.get("finished") and trainer.iterations_done >= config.iterations:
+            saved = ck.load_state(out / ck.STATE, map_location=device)
+            trainer.load_state_dict(saved.trainer)
+            state = saved.run
+            if state.finished and trainer.iterations_done >= config.iterations:
                 return _result(out, trainer, state)  # nothing left to do: MLflow is not touched
-        meta = _meta(hierarchy_cfg, scenario, config, seed, **({"init": str(init)} if init is not None else {}))
+        meta = setup.meta()
         start = (lambda: _start_tracking(tracking_uri, state, meta, out)) if tracking else (lambda: None)
         return _loop(trainer, config, out, meta, state, start, progress)
 
 
-def _resumed(out: Path, overrides: dict[str, Any], plugins
-             ) -> tuple[HierarchyConfig, Scenario, int, Any, Any, str | None]:
-    """The hierarchy, scenario, seed, trainer class and config of the run saved in ``out``, and the run its
-    weights started from (``init``; recorded, not loaded again: the checkpoint has the weights)."""
+def _resumed(out: Path, overrides: dict[str, Any], plugins) -> Setup:
+    """What the run saved in ``out`` trains, and the run its weights started from (``init``; recorded, not loaded
+    again: the checkpoint has the weights)."""
     meta = ck.load_meta(out)
     hierarchy_cfg = load_hierarchy(meta["hierarchy"], plugins=plugins)
     scenario = rebuild_scenario(meta["scenario"], plugins)
@@ -160,12 +174,12 @@ def _resumed(out: Path, overrides: dict[str, Any], plugins
     trainer_cls, config = resolve_trainer(meta["trainer"]["type"], saved, overrides, plugins)
     if not (out / ck.STATE).is_file():
         raise AehrlError(f"{out}: no {ck.STATE} to resume from (the run was stopped before its first checkpoint)")
-    return hierarchy_cfg, scenario, int(meta["seed"]), trainer_cls, config, meta.get("init")
+    return Setup(hierarchy_cfg, scenario, int(meta["seed"]), trainer_cls, config, meta.get("init"))
 
 
-def _fresh(hierarchy: str | Path | HierarchyConfig | None, scenario: ScenarioLike, overrides: dict[str, Any],
-           plugins) -> tuple[HierarchyConfig, Scenario, Any, Any]:
-    """The hierarchy, scenario, trainer class and config of a new run."""
+def _fresh(hierarchy: str | Path | HierarchyConfig | None, scenario: ScenarioLike, seed: int,
+           overrides: dict[str, Any], plugins, init: str | Path | None) -> Setup:
+    """What a new run trains."""
     if hierarchy is None:
         raise AehrlError("a hierarchy is needed (a file or a name like aehrl4)")
     hierarchy_cfg = hierarchy if isinstance(hierarchy, HierarchyConfig) else load_hierarchy(hierarchy_path(hierarchy),
@@ -173,7 +187,7 @@ def _fresh(hierarchy: str | Path | HierarchyConfig | None, scenario: ScenarioLik
     scenario = load_scenario(scenario)
     trainer_cls, config = resolve_trainer(hierarchy_cfg.trainer.type, hierarchy_cfg.trainer.params, overrides,
                                           plugins)
-    return hierarchy_cfg, scenario, trainer_cls, config
+    return Setup(hierarchy_cfg, scenario, seed, trainer_cls, config, str(init) if init is not None else None)
 
 
 def _check_runnable(hierarchy_cfg: HierarchyConfig, scenario: Scenario, device: str) -> None:
@@ -184,24 +198,24 @@ def _check_runnable(hierarchy_cfg: HierarchyConfig, scenario: Scenario, device: 
         raise AehrlError(f"--device {device}: CUDA is not available on this machine")
 
 
-def _start_tracking(tracking_uri: str | None, state: dict, meta: dict, out: Path) -> Tracker:
+def _start_tracking(tracking_uri: str | None, state: RunState, meta: RunMeta, out: Path) -> Tracker:
     """The run's MLflow run: the saved one resumed, or a new one tagged and given every parameter.
     Records the run in ``state`` and ``meta``."""
     tracker = Tracker(tracking_uri)
-    if state["run_id"]:
-        tracker.resume(state["run_id"])
+    if state.run_id:
+        tracker.resume(state.run_id)
     else:
-        model, setting, seed = meta["model"], meta["setting"], meta["seed"]
-        state["run_id"] = tracker.start(f"{model}-{setting}-s{seed}", {
+        model, setting, seed = meta.model, meta.setting, meta.seed
+        state.run_id = tracker.start(f"{model}-{setting}-s{seed}", {
             TAG_KIND: "train", TAG_MODEL: model, TAG_SETTING: setting, TAG_SEED: str(seed),
             TAG_OUT: str(out.resolve())})
-        tracker.log_params(flatten({"seed": seed, "hierarchy": meta["hierarchy"], "trainer": meta["trainer"],
-                                    "scenario": meta["scenario"], "versions": meta["versions"]}))
-    meta["tracking"] = {"uri": tracker.uri, "run_id": state["run_id"], "experiment_id": tracker.experiment_id}
+        tracker.log_params(flatten({"seed": seed, "hierarchy": meta.hierarchy, "trainer": meta.trainer,
+                                    "scenario": meta.scenario, "versions": meta.versions}))
+    meta.tracking = {"uri": tracker.uri, "run_id": state.run_id, "experiment_id": tracker.experiment_id}
     return tracker
 
 
-def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict,
+def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: RunMeta, state: RunState,
           start_tracking: Callable[[], Tracker | None], progress: bool) -> TrainResult:
     pending: list[tuple[int, dict[str, float]]] = []
     snapshot = None  # (trainer state, run state, pending) after the last finished iteration
@@ -209,13 +223,13 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
     logged: set[int] = set()
     status = "FAILED"
     bar = tqdm(total=config.iterations, initial=trainer.iterations_done, disable=not progress, unit="it",
-               desc=f"{meta['model']} {meta['setting']}", dynamic_ncols=True)
+               desc=f"{meta.model} {meta.setting}", dynamic_ncols=True)
     with interrupt_on_sigterm():  # SIGTERM saves the last finished iteration too, as Ctrl-C does
         try:
             with deferred_interrupts():  # an MLflow run started is one this folder resumes
                 tracker = start_tracking()
-                if state["best"] is None:  # a run's first moments: the random baseline and the untrained policy
-                    ck.save_meta({**meta, "iteration": 0, "validation": None, "created": _now()}, out / ck.META)
+                if state.best is None:  # a run's first moments: the random baseline and the untrained policy
+                    ck.save_meta(meta.document(0, None, _now()), out / ck.META)
                 if not (out / ck.STATE).is_file():
                     _write_checkpoint(out, None, logged, trainer.state_dict(), state, pending)
             # steps MLflow has already: a stop between logging and checkpointing makes a resume redo them
@@ -224,7 +238,7 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                 raise_dropped_interrupt()
                 it = trainer.iterations_done
                 last = _iterate(trainer, config, out, meta, state)
-                state["history"].append({"iteration": it, **last})
+                state.history.append({"iteration": it, **last})
                 pending.append((it, last))
                 if "val/score_mean" in last:
                     _write_checkpoint(out, tracker, logged, trainer.state_dict(), state, pending)
@@ -233,7 +247,7 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                     snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
                 bar.update(1)
                 bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
-                                val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
+                                val=f"{state.best['val/score_mean']:.1f}" if state.best else "-")
             _finish(out, meta, state, tracker)
             status = "FINISHED"
         except KeyboardInterrupt:
@@ -248,50 +262,50 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                 if tracker is not None:
                     tracker.end(status)
                 if status == "FINISHED":
-                    state["finished"] = True
+                    state.finished = True
                     _write_checkpoint(out, None, logged, trainer.state_dict(), state, pending)
     return _result(out, trainer, state)
 
 
-def _result(out: Path, trainer: PPOTrainer, state: dict) -> TrainResult:
-    last = state["history"][-1] if state["history"] else {}
-    return TrainResult(out, trainer.iterations_done, state["best"] or {},
-                       {k: v for k, v in last.items() if k != "iteration"}, state["run_id"])
+def _result(out: Path, trainer: PPOTrainer, state: RunState) -> TrainResult:
+    last = state.history[-1] if state.history else {}
+    return TrainResult(out, trainer.iterations_done, state.best or {},
+                       {k: v for k, v in last.items() if k != "iteration"}, state.run_id)
 
 
-def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trainer_state: dict, run_state: dict,
+def _write_checkpoint(out: Path, tracker: Tracker | None, logged: set[int], trainer_state: dict, run_state: RunState,
                       rows: list[tuple[int, dict[str, float]]]) -> None:
     """The pending metrics to MLflow (those not ``logged`` already), then the state and ``metrics.jsonl``."""
     if tracker is not None and rows:  # metrics first: a checkpoint never runs ahead of MLflow
         tracker.log_metrics([row for row in rows if row[0] not in logged])
     out.mkdir(parents=True, exist_ok=True)
-    ck.save_tensors({"trainer": trainer_state, "run": json.dumps(run_state)}, out / ck.STATE)
+    ck.save_state(ck.Saved(trainer_state, run_state), out / ck.STATE)
     with open(out / ck.HISTORY, "w", encoding="utf-8") as fh:
-        for row in run_state["history"]:
+        for row in run_state.history:
             fh.write(json.dumps(row) + "\n")
     rows.clear()
 
 
-def _iterate(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: dict) -> dict[str, float]:
+def _iterate(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: RunMeta, state: RunState) -> dict[str, float]:
     """One training iteration's metrics; on the validation schedule validated too, a new best saved."""
     last = trainer.iteration()
     done = trainer.iterations_done
     if done % config.validate_every == 0 or done == config.iterations:
         last.update(trainer.validate())
-        if state["best"] is None or last["val/score_mean"] > state["best"]["val/score_mean"]:
+        if state.best is None or last["val/score_mean"] > state.best["val/score_mean"]:
             _save_best(trainer, out, meta, state, last)
     return last
 
 
-def _save_best(trainer: PPOTrainer, out: Path, meta: dict, state: dict, last: dict[str, float]) -> None:
+def _save_best(trainer: PPOTrainer, out: Path, meta: RunMeta, state: RunState, last: dict[str, float]) -> None:
     done = trainer.iterations_done
-    state["best"] = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
+    state.best = {"iteration": done, **{k: v for k, v in last.items() if k.startswith("val/")}}
     ck.save_tensors(trainer.policy.state_dict(), out / ck.WEIGHTS)
-    ck.save_meta({**meta, "iteration": done, "validation": state["best"], "created": _now()}, out / ck.META)
+    ck.save_meta(meta.document(done, state.best, _now()), out / ck.META)
 
 
-def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
-    curve = training_curve(state["history"], out / "curve.png", title=f"{meta['model']} on {meta['setting']}")
+def _finish(out: Path, meta: RunMeta, state: RunState, tracker) -> None:
+    curve = training_curve(state.history, out / "curve.png", title=f"{meta.model} on {meta.setting}")
     if tracker is not None:
         from aehrl_core.train import pyfunc  # mlflow, imported only when tracking
 
@@ -301,12 +315,12 @@ def _finish(out: Path, meta: dict, state: dict, tracker) -> None:
             tracker.log_artifact(out / ck.HISTORY)
         tracker.log_artifact(curve)
         try:
-            hierarchy_file = hierarchy_path(meta["model"])
+            hierarchy_file = hierarchy_path(meta.model)
             if hierarchy_file.exists():
                 tracker.log_artifact(hierarchy_file, "config")
         except OSError:
             pass
-        best = state["best"]
+        best = state.best
         if best and best["iteration"] not in tracker.logged_steps("best/score_mean"):  # a resumed finish: once
             tracker.log_metrics([(best["iteration"], {f"best/{k.split('/', 1)[1]}": v
                                                       for k, v in best.items() if "/" in k})])
