@@ -4,7 +4,7 @@ Training contexts are ``("train", seed, n)`` of the stream: a fresh batch each i
 ``context_pool`` of N the stream's first N, kept. A batch holds contexts of one team size. A scenario
 that draws its sizes per context (docs/model.md §2.2) trains from a pool: each iteration draws one of the
 pool's contexts uniformly, and its batch is ``batch_contexts`` contexts of that one's size, taken in turn
-from the pool's contexts of that size (so a pool of one size is cycled in order, as it always was). The
+from the pool's contexts of that size (so a pool of one size is cycled in order). The
 validation set is fixed; where its contexts differ in size it is chosen to cover the sizes.
 """
 
@@ -54,21 +54,29 @@ class RunContexts:
         self._group_of: dict[int, int] = {}  #: per pool index, its group
         self._drawn: list[int] = []  #: per iteration so far, the group of its batch
         self._validation: tuple[list[ContextKey], list[Context]] | None = None
-        if not config.context_pool:
-            self.training(0)  # a stream of several team sizes is refused before the run starts
+        if not config.context_pool:  # refused before the run starts, not at its first iteration
+            self._one_size([self.scenario.context(*k) for k in self._streamed(0)])
 
     def training(self, it: int) -> tuple[list[ContextKey], list[Context]]:
         """Iteration ``it``'s keys and contexts, all of one team size."""
-        b, pool = self.config.batch_contexts, self.config.context_pool
-        if not pool:
-            keys = [("train", self.seed, it * b + n) for n in range(b)]
+        if not self.config.context_pool:
+            keys = self._streamed(it)
             contexts = [self.scenario.context(*k) for k in keys]
-            if len(by_size(contexts)) > 1:
-                raise ArgumentError(f"{self.scenario.name} draws its team sizes per context and a batch holds one "
-                                    "size: train it from a pool (the trainer's context_pool)")
+            self._one_size(contexts)
             return keys, contexts
         keys = [("train", self.seed, n) for n in self._pool_indices(it)]
         return keys, self._pooled(keys)
+
+    def _streamed(self, it: int) -> list[ContextKey]:
+        """Iteration ``it``'s keys without a pool: the stream's next ``batch_contexts``."""
+        b = self.config.batch_contexts
+        return [("train", self.seed, it * b + n) for n in range(b)]
+
+    def _one_size(self, contexts: Sequence[Context]) -> None:
+        """Refuse a batch of several team sizes: a scenario that draws its sizes per context trains from a pool."""
+        if len(by_size(contexts)) > 1:
+            raise ArgumentError(f"{self.scenario.name} draws its team sizes per context and a batch holds one "
+                                "size: train it from a pool (the trainer's context_pool)")
 
     def _pooled(self, keys: list[ContextKey]) -> list[Context]:
         return cached(self._pool, keys, lambda todo: [self.scenario.context(*k) for k in todo])
