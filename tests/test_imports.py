@@ -7,6 +7,9 @@
 - Imports of the project's own modules below module level (in a function, or under ``if TYPE_CHECKING:``) are at
   most :data:`DEFERRED_LIMIT`, each with its reason in a trailing comment; counting them too, no module imports
   one that imports it back (they defer a heavy library, never dodge a cycle).
+- What the evaluation's baseline workers, ``aehrl plugins`` and the pictures import never loads torch
+  (:data:`TORCH_FREE`), and the rooms import one way: ``train/`` never reaches ``evaluate/``, and no library
+  module reaches the demo application (``aehrl_core/demo/``).
 """
 
 from __future__ import annotations
@@ -148,3 +151,37 @@ def test_no_import_cycle_even_counting_the_deferred_imports():
              | {t for t in _imports(name, path)[0] if t in MODULES and t != name}
              for name, path in MODULES.items()}
     assert _cycles(graph) == []
+
+
+def _reached(start: str) -> set[str]:
+    """Every module and library ``start`` imports at module level, directly or through the project's modules."""
+    seen, todo = set(), [start]
+    while todo:
+        name = todo.pop()
+        for target in _imports(name, MODULES[name])[0]:
+            found = target if target in MODULES else target.split(".")[0]
+            if found not in seen:
+                seen.add(found)
+                if found in MODULES:
+                    todo.append(found)
+    return seen
+
+
+#: modules the evaluation's baseline workers, ``aehrl plugins`` and the pictures import: they never load torch
+TORCH_FREE = ("aehrl_core.planning.decoding", "aehrl_core.planning.planners", "aehrl_core.train.run_folder",
+              "aehrl_core.evaluate.pool", "aehrl_core.evaluate.contenders", "aehrl_core.pictures.comparison",
+              "aehrl_core.pictures.training", "aehrl_core.cli.learn")
+
+
+def test_what_the_worker_processes_import_never_loads_torch():
+    assert {name: "torch" in _reached(name) for name in TORCH_FREE} == dict.fromkeys(TORCH_FREE, False)
+
+
+def test_rooms_import_one_way():
+    """Training draws its curves from pictures/, never from evaluate/; nothing of the library imports the demo."""
+    for name in MODULES:
+        reached = {t for t in _reached(name) if t in MODULES}
+        if name.startswith("aehrl_core.train."):
+            assert not any(t.startswith("aehrl_core.evaluate") for t in reached), name
+        if not name.startswith("aehrl_core.demo"):
+            assert not any(t.startswith("aehrl_core.demo") for t in reached), name
