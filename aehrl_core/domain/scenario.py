@@ -6,7 +6,7 @@ only the members of :class:`Scenario` below. The surveillance plugin is one impl
 ``tests/data/plugins/minimal`` is another, with nothing but these members, and it trains.
 
 Optional hooks are Protocols of their own, so a scenario without them still satisfies :class:`Scenario`.
-The engine detects one with ``isinstance(scenario, PlanStateHook)`` (or :class:`UpperBoundHook`): a
+The engine detects one with ``isinstance(scenario, PlanStateHook)`` (or :class:`UpperBoundHook`, ...): a
 runtime-checkable Protocol's ``isinstance`` asks only whether every member is present, so a scenario
 offers a hook by defining all of its methods, and lacks it by defining none.
 
@@ -29,6 +29,7 @@ from aehrl_core.domain.context import Context
 from aehrl_core.domain.fields import DecisionField
 from aehrl_core.domain.plan import IndexedPlan, Plan
 from aehrl_core.domain.result import SimulationResult
+from aehrl_core.errors import ArgumentError
 from aehrl_core.plugins import Plugins
 
 #: index arrays of one plan: ``{field name: (j,) ints}`` (the IndexedPlan convention)
@@ -182,3 +183,28 @@ class OutcomeHook(Protocol):
         """float32 rows per entity kind, ``{"humans": (k, p_h), "robots": (i, p_r), "tasks": (j, p_t)}``, in
         context order, of the plan ``choice`` (index arrays)."""
         ...
+
+
+@runtime_checkable
+class ImproverHook(Protocol):
+    """Optional: a search that improves given plans, which the engine asks for where it finishes a plan by search:
+    ``polish=CALLS`` (``aehrl_core.planning.assign``), what the search a policy guides leaves of its budget
+    (``search@CALLS``, ``aehrl_core.planning.search``) and an imitation teacher that starts from the policy's own
+    plans (``imitation.polish_from``). Without it those are refused in one line (:func:`improver`).
+    """
+
+    def improve(self, context: Context, starts: Sequence[Choice], *, seed: int, budget: int | None,
+                own_starts: bool = False) -> dict[str, np.ndarray]:
+        """A plan (index arrays) no worse than the first of ``starts``, found in ``budget`` simulations in all, the
+        starts' included (None: the scenario's default); ``own_starts``: the search may also start from plans of the
+        scenario's own, tried after ``starts``. The same plan for the same ``seed``."""
+        ...
+
+
+def improver(scenario: Scenario, asked: str) -> ImproverHook:
+    """``scenario`` as the :class:`ImproverHook` that ``asked`` (what needs it: ``"polish"``) needs; a scenario
+    without it raises :class:`~aehrl_core.errors.ArgumentError` in one line."""
+    if not isinstance(scenario, ImproverHook):
+        raise ArgumentError(f"{asked} needs a scenario that improves plans (`improve`, docs/hooks.md); "
+                            f"{scenario.name} has none")
+    return scenario

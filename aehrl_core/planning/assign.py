@@ -5,7 +5,8 @@ loop, as its :class:`~aehrl_core.planning.decoding.Decoding` says: ``augment=K``
 the context (the 8 symmetries of a square area about a base at its centre first, then entity-order permutations
 drawn from the seed), ``samples=N`` keeps the best of N plans per copy (the greedy one and N - 1 sampled), every
 plan is mapped back to the original context and the best by the scenario's expected score is kept; then
-``polish=CALLS`` runs the scenario's ``local_search`` baseline from it for CALLS simulations. Each
+``polish=CALLS`` runs the scenario's improver (:class:`~aehrl_core.domain.scenario.ImproverHook`) from it, and from
+the scenario's own starts, for CALLS simulations. Each
 step only ever replaces a plan by a better one, so the result is never worse than the greedy plan.
 """
 
@@ -26,8 +27,8 @@ from aehrl_core.config.inputs import load_context
 from aehrl_core.config.scenario import load_scenario, rebuild_scenario
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
-from aehrl_core.domain.scenario import CompiledContext, Expected, Scenario, ScenarioLike
-from aehrl_core.errors import ArgumentError, RegistryError
+from aehrl_core.domain.scenario import CompiledContext, Expected, Scenario, ScenarioLike, improver
+from aehrl_core.errors import ArgumentError
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.hierarchy import HierarchicalPolicy
 from aehrl_core.models.reference import Choice, describe, reference_for
@@ -282,20 +283,13 @@ class TrainedPolicy:
         trace = [PassTrace(r.score, tuple(a), f, r.score > f.score) for r, a, f in zip(refs, after, found)]
         return Decoded([r.choice if t.fallback else ch for r, t, ch in zip(refs, trace, kept)], trace)
 
-    def _polish(self, context: Context, choice: dict[str, np.ndarray], calls: int, seed: int) -> Plan:
-        try:
-            search = self.scenario.plugins.baselines.get("local_search")
-        except RegistryError:
-            raise ArgumentError(f"polish needs the scenario's local_search baseline; {self.scenario.name} has none") \
-                from None
-        return search(self.scenario, context, seed=seed, budget=calls, start_plans=[choice])
-
     def _search(self, contexts: Sequence[Context], calls: int, seed: int) -> Decoded:
         """Per context the search this policy guides (aehrl_core/planning/search.py), ``calls`` simulations, and its
         trace."""
         if not self.policy.proposes:
             raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
                                 "model whose policy declares `proposes` (docs/hooks.md)")
+        improver(self.scenario, "search@CALLS")  # what the walk leaves of the budget goes to it
         out = [guided(self.policy, self.scenario, c, calls, seed=seed) for c in contexts]
         return Decoded([choice for choice, _ in out], [t for _, t in out])
 
@@ -305,6 +299,7 @@ class TrainedPolicy:
         seed = at_least("seed", seed, 0)
         contexts = list(contexts)
         d = decoding
+        polish = improver(self.scenario, "polish") if d.polish else None  # refused before any decoding
         if d.search:
             choices, trace = self._search(contexts, d.search, seed)
         elif self.policy.has_reference:
@@ -316,8 +311,9 @@ class TrainedPolicy:
                                 "(docs/model.md §6.7)")
         else:
             choices, trace = self._choices(contexts, d.samples, seed, d.augment, d.symmetries), None
-        if d.polish:
-            return Assignment([self._polish(c, ch, d.polish, seed) for c, ch in zip(contexts, choices)], trace)
+        if polish is not None:
+            choices = [polish.improve(c, [ch], seed=seed, budget=d.polish, own_starts=True)
+                       for c, ch in zip(contexts, choices)]
         return Assignment([self.scenario.plan_from_indices(c, ch) for c, ch in zip(contexts, choices)], trace)
 
     def assign_many(self, contexts: Sequence[Context], decoding: Decoding = Decoding(), *,
@@ -333,8 +329,8 @@ class TrainedPolicy:
         """The plan for one context (path, dict or model); greedy decoding unless ``decoding`` asks for more.
 
         ``augment``: copies decoded (symmetries, then entity-order permutations; ``symmetries=False``
-        permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: local-search
-        simulations from the best of them. Deterministic given ``seed``; never worse than greedy.
+        permutations only); ``samples``: plans per copy, the greedy one included; ``polish``: simulations
+        of the scenario's improver from the best of them. Deterministic given ``seed``; never worse than greedy.
         A model with a reference plan (docs/model.md §6.7) decodes ``passes`` times (default: its hierarchy's), each
         pass against the best plan so far, and keeps its reference's plan where that scores more: never worse than
         the reference (:meth:`assign_with_trace` says where). ``search``: instead, that many simulations of the search

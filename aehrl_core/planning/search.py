@@ -8,14 +8,14 @@ and walks the single changes in the order the policy ranks them, each one simula
 more, until ``calls`` simulations are spent. When a proposal's changes are all tried (or after ``refresh`` kept
 changes, where ``refresh`` is set) the improved plan is read again as the reference and the walk goes on from its
 new proposal; a proposal whose every change has been tried without gain ends the walk, and what is left of the
-budget goes to the scenario's own local search from the best plan (``local_search`` with ``start_plans``), so the
-result is never worse than the plan the walk began from.
+budget goes to the scenario's improver (:class:`~aehrl_core.domain.scenario.ImproverHook`) from the best plan, so
+the result is never worse than the plan the walk began from.
 
 The walk's order is *layered*: first each (POI, field)'s best change by margin, ranked over all of them, then each
 one's second best, and so on; the policy's top changes would otherwise crowd onto a few POIs.
 
 The engine knows only decision fields and index arrays; the scenario scores a plan (``expected``) and owns the
-local search. docs/training.md, "Search that the policy guides", has what it measured.
+improver. docs/training.md, "Search that the policy guides", has what it measured.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
+from aehrl_core.domain.scenario import improver
 from aehrl_core.models.reference import describe, reference_for
 
 Choice = dict[str, np.ndarray]
@@ -148,8 +149,6 @@ def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int
                                layered=layered)
     left -= trace.walked
     if anneal and left > 0:
-        search = scenario.plugins.baselines.get("local_search")
-        plan = search(scenario, context, seed=seed, budget=left, start_plans=[choice], structured=False)
-        choice = {f: np.asarray(a, dtype=np.int64) for f, a in scenario.check(plan, context).choice.items()}
+        choice = improver(scenario, "search@CALLS").improve(context, [choice], seed=seed, budget=left)
         trace.annealed = left
     return choice, trace

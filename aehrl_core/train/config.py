@@ -25,8 +25,8 @@ class ImitationConfig(StrictModel):
     #: the token where the simulator scores that no lower, one pass in task order (at most one simulation
     #: each): decisions that change nothing are taken out of the plans learned, and harmful ones too
     prune: bool = False
-    #: from this warm-start iteration on, the teacher searches from the policy's own best plan (of its greedy
-    #: plan and ``polish_samples - 1`` sampled ones) instead of its structured starts: expert iteration, so the
+    #: from this warm-start iteration on, the scenario's improver (``improve``) searches from the policy's own best plan
+    #: (of its greedy plan and ``polish_samples - 1`` sampled ones) and nothing else: expert iteration, so the
     #: plans learned stay close to what the policy already expresses (None: never)
     polish_from: int | None = Field(None, ge=0)
     polish_samples: int = Field(8, ge=1, le=1024)

@@ -16,9 +16,9 @@ The teacher's plans depend on the scenario, the seed and the iteration, never on
 seed, whatever its model, reads them instead of searching again.
 
 Two variants of the teacher, off by default (docs/training.md measured both: no gain): ``prune``
-takes out of its plans the decisions that earn nothing (:func:`pruned`), and ``polish_from: K`` has it
-search from the policy's own best plan from iteration K on (expert iteration; never cached, since
-those plans depend on the policy).
+takes out of its plans the decisions that earn nothing (:func:`pruned`), and ``polish_from: K`` has the
+scenario's improver (:class:`~aehrl_core.domain.scenario.ImproverHook`) search from the policy's own best plan
+from iteration K on (expert iteration; never cached, since those plans depend on the policy).
 """
 
 from __future__ import annotations
@@ -33,26 +33,32 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from aehrl_core.domain.scenario import Scenario, improver
 from aehrl_core.files import atomic_write
 from aehrl_core.models.batch import ContextBatch, by_size, team_size
 from aehrl_core.train import rollout
 from aehrl_core.train.config import ImitationConfig
 from aehrl_core.train.rollout import ContextKey, Job
 
+#: what asks for the scenario's improver here, as its refusal names it
+TEACHER_FROM_A_START = "imitation.polish_from (a teacher that starts from the policy's plans)"
 
 #: ``(context key, baseline, budget, seed, start)``: one plan asked of the teacher; ``start`` (index
-#: arrays or None) is the only plan its search may start from
+#: arrays or None) is the only plan its search may start from (the scenario's improver's, not the baseline's)
 TeacherJob = tuple[ContextKey, str, int | None, int, dict[str, np.ndarray] | None]
 
 
-def teach(scenario, jobs: Sequence[TeacherJob], prune: bool = False) -> list[dict[str, np.ndarray]]:
-    """The teacher's plan of each job as the simulator's index arrays (``prune``: see :func:`pruned`)."""
+def teach(scenario: Scenario, jobs: Sequence[TeacherJob], prune: bool = False) -> list[dict[str, np.ndarray]]:
+    """The teacher's plan of each job as the simulator's index arrays (``prune``: see :func:`pruned`): the baseline's,
+    or where the job has a start the scenario's improver's from it alone."""
     out = []
     for key, name, budget, seed, start in jobs:
         context = scenario.context(*key)
-        given = {} if start is None else {"start_plans": [start], "structured": False}
-        plan = scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget, **given)
-        choice = scenario.check(plan, context).choice
+        if start is None:
+            choice = scenario.check(scenario.plugins.baselines.get(name)(scenario, context, seed=seed, budget=budget),
+                                    context).choice
+        else:
+            choice = improver(scenario, TEACHER_FROM_A_START).improve(context, [start], seed=seed, budget=budget)
         out.append(pruned(scenario, scenario.compile(context), choice) if prune else choice)
     return out
 
@@ -88,7 +94,9 @@ def _teach_in_worker(jobs, prune: bool = False):
 class Imitation:
     """The warm start's buffer and steps; :meth:`iteration` is one trainer iteration of it."""
 
-    def __init__(self, config: ImitationConfig, seed: int) -> None:
+    def __init__(self, config: ImitationConfig, seed: int, scenario: Scenario) -> None:
+        if config.polish_from is not None:  # refused before the run starts
+            improver(scenario, TEACHER_FROM_A_START)
         self.config = config
         self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x1417]))
         self.indices: list[int] = []  #: training-stream indices of the buffered contexts

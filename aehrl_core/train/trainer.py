@@ -130,7 +130,7 @@ class PPOTrainer:
         self._rows: dict = {}  #: per context key of a pool, its row of the batch
         self._computing: dict = {}  #: per context key, its reference plan being computed in the workers
         self._ahead: Sampled | None = None  #: the next iteration's plans, sampled and being simulated
-        self.imitation = Imitation(config.imitation, seed) if config.imitation.iterations else None
+        self.imitation = Imitation(config.imitation, seed, scenario) if config.imitation.iterations else None
 
     # -- one iteration ----------------------------------------------------------------------
     def contexts(self, it: int) -> tuple[list, list]:

@@ -123,16 +123,16 @@ def test_assign_many_decodes_the_copies_of_every_context_in_one_batch(contexts, 
     assert many == [policy.assign(c, Decoding(augment=3), seed=2) for c in contexts]  # greedy copies: batch-independent
 
 
-def test_local_search_starts_from_the_given_plans(setting_a, contexts, policy):
-    from aehrl_surveillance.local_search import local_search
-
+def test_polish_is_the_scenarios_improver_from_the_decoded_plan_and_its_own_starts(setting_a, contexts, policy):
     context = contexts[0]
     start = setting_a.check(policy.assign(context), context).choice
-    start_score = setting_a.expected(setting_a.compile(context), start)[0]
+    start_score = setting_a.expected(setting_a.compile(context), start).score
     for budget in (1, 40):
-        plan = local_search(setting_a, context, seed=0, budget=budget, start_plans=[start])
-        assert _score(setting_a, context, plan) >= start_score
-    assert local_search(setting_a, context, seed=0, budget=1, start_plans=[start]) == policy.assign(context)
+        polished = setting_a.improve(context, [start], seed=0, budget=budget, own_starts=True)
+        assert _score(setting_a, context, setting_a.plan_from_indices(context, polished)) >= start_score
+        assert setting_a.plan_from_indices(context, polished) == policy.assign(context, Decoding(polish=budget))
+    one = setting_a.improve(context, [start], seed=0, budget=1, own_starts=True)
+    assert setting_a.plan_from_indices(context, one) == policy.assign(context)  # one call: the start, scored
 
 
 def _off(context, area, base):

@@ -155,7 +155,7 @@ def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and
     assert len(list((tmp_path / "teacher").glob("teacher-*.npz"))) == 1
 
 
-def test_local_search_without_its_structured_starts_anneals_from_the_given_plan_alone(monkeypatch):
+def test_the_scenarios_improver_without_its_own_starts_anneals_from_the_given_plan_alone(monkeypatch):
     import aehrl_surveillance.local_search as baselines
     from aehrl_surveillance.greedy import greedy
 
@@ -164,13 +164,12 @@ def test_local_search_without_its_structured_starts_anneals_from_the_given_plan_
     compiled = scenario.compile(context)
     start = scenario.check(greedy(scenario, context), context).choice
     monkeypatch.setattr(baselines, "starts", lambda *a, **k: (_ for _ in ()).throw(AssertionError("structured")))
-    plan = baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start], structured=False)
-    got = scenario.check(plan, context).choice
-    assert scenario.expected(compiled, got)[0] >= scenario.expected(compiled, start)[0]
+    got = scenario.improve(context, [start], seed=1, budget=60)
+    assert scenario.expected(compiled, got).score >= scenario.expected(compiled, start).score
     with pytest.raises(AssertionError, match="structured"):
-        baselines.local_search(scenario, context, seed=1, budget=60, start_plans=[start])
-    with pytest.raises(ValueError, match="needs start_plans"):
-        baselines.local_search(scenario, context, seed=1, budget=60, structured=False)
+        scenario.improve(context, [start], seed=1, budget=60, own_starts=True)
+    with pytest.raises(ValueError, match="needs a plan to start from"):
+        scenario.improve(context, [], seed=1, budget=60)
 
 
 def test_pruning_sets_to_the_token_each_decision_that_earns_nothing_and_leaves_the_rest():

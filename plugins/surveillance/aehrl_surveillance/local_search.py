@@ -1,6 +1,7 @@
 """The surveillance scenario's local search: simulated annealing over small changes of a plan, from the best of its
 starts (a caller's plans, then the structured ones of :func:`~aehrl_surveillance.greedy.starts`), counted in
-simulations."""
+simulations. The baseline ``local_search`` starts from the structured plans; the scenario's ``improve`` from the
+engine's (:func:`improved`)."""
 
 from __future__ import annotations
 
@@ -89,28 +90,28 @@ def anneal(evaluate: Budget, team: Team, start: Choice, score: float, rng: np.ra
     return best, dict(zip(FIELDS, best_arrays))
 
 
-def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET,
-                 start_plans: Sequence[Choice] = (), structured: bool = True) -> Plan:
-    """Simulated annealing from the best start; ``budget`` simulations in all (default 8000).
+def improved(scenario, context: Context, plans: Sequence[Choice] = (), *, seed: int = 0,
+             budget: int | None = DEFAULT_BUDGET, own_starts: bool = False) -> Choice:
+    """Simulated annealing from the best start; ``budget`` simulations in all (default 8000): the scenario's
+    ``improve`` (:class:`~aehrl_core.domain.scenario.ImproverHook`).
 
-    At most an eighth of the budget (at least one call) scores the starts: ``start_plans`` (index
-    arrays, e.g. a learned policy's plans) first, then the structured ones (:func:`starts`) unless
-    ``structured`` is false; the rest anneals from the best of them. The result is never worse than
-    the first start scored.
+    At most an eighth of the budget (at least one call) scores the starts: ``plans`` (index arrays, e.g. a learned
+    policy's plans) first, then, with ``own_starts``, the structured ones (:func:`starts`); the rest anneals from
+    the best of them. The result (index arrays) is never worse than the first start scored.
     """
     budget = DEFAULT_BUDGET if budget is None else int(budget)
     if budget < 1:
         raise ValueError(f"local_search needs a budget of at least 1 simulation, got {budget}")
+    if not own_starts and not plans:
+        raise ValueError("local search without its structured starts needs a plan to start from")
     rng = np.random.default_rng(seed)
     compiled = scenario.compile(context)
     team = Team(compiled, scenario)
     evaluate = Budget(scenario, compiled, budget)
     seen: set[bytes] = set()
     best, best_choice = -math.inf, None
-    given = ({f: np.asarray(c[f], dtype=np.int64) for f in FIELDS} for c in start_plans)
-    if not structured and not start_plans:
-        raise ValueError("local_search without its structured starts needs start_plans")
-    for choice in itertools.chain(given, starts(team) if structured else ()):
+    given = ({f: np.asarray(c[f], dtype=np.int64) for f in FIELDS} for c in plans)
+    for choice in itertools.chain(given, starts(team) if own_starts else ()):
         key = b"".join(choice[f].tobytes() for f in FIELDS)
         if key in seen:
             continue
@@ -121,5 +122,9 @@ def local_search(scenario, context: Context, *, seed: int = 0, budget: int | Non
         if s > best:
             best, best_choice = s, choice
     assert best_choice is not None
-    best, choice = anneal(evaluate, team, best_choice, best, rng)
-    return scenario.plan_from_indices(context, choice)
+    return anneal(evaluate, team, best_choice, best, rng)[1]
+
+
+def local_search(scenario, context: Context, *, seed: int = 0, budget: int | None = DEFAULT_BUDGET) -> Plan:
+    """The baseline: :func:`improved` from the structured starts alone, ``budget`` simulations (default 8000)."""
+    return scenario.plan_from_indices(context, improved(scenario, context, seed=seed, budget=budget, own_starts=True))

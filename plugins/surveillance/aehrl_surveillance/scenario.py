@@ -30,6 +30,7 @@ from aehrl_surveillance import features as ft
 from aehrl_surveillance.bound import upper_bound
 from aehrl_surveillance.fields import CAPTURE, DETECT, FIELDS, NAV
 from aehrl_surveillance.generator import generate_context, team_sizes
+from aehrl_surveillance.local_search import improved
 from aehrl_surveillance.outcome import DIMS as OUTCOME_DIMS
 from aehrl_surveillance.outcome import outcome_rows
 from aehrl_surveillance.physics import PhysicsConfig, physics_legs
@@ -282,6 +283,13 @@ class SurveillanceScenario:
         slack = self.config.physics.arrive_tolerance if self.config.fidelity == "physics" else 0.0
         return upper_bound(compiled or self.compile(context), ceiling(context.humans), self.config.deadline_s,
                            slack_m=slack)
+
+
+    def improve(self, context: Context, starts: Sequence[dict[str, Sequence[int]]], *, seed: int,
+                budget: int | None, own_starts: bool = False) -> dict[str, np.ndarray]:
+        """Local search from ``starts`` (and, with ``own_starts``, the structured plans): the
+        :class:`~aehrl_core.domain.scenario.ImproverHook` (``aehrl_surveillance.local_search.improved``)."""
+        return improved(self, context, starts, seed=seed, budget=budget, own_starts=own_starts)
 
 
 def _plan_state():

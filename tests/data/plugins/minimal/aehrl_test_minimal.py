@@ -1,5 +1,6 @@
 """A test plugin: the ``minimal`` scenario, which has the members of ``aehrl_core.domain.scenario.Scenario``
-and nothing else (no plan-state hook, no upper bound, no baselines of its own).
+and nothing else (no plan-state hook, no upper bound, no baselines of its own); with ``improves: true`` it is an
+:class:`ImprovingScenario`, which also has the optional improver (``ImproverHook``).
 
 Two decision fields (``robot``; ``detect``: ``onboard`` or a human) and a trivial simulator: a task scores
 1 onboard, 2 when a human classifies it, less each task that human already has; the makespan is the most
@@ -32,6 +33,7 @@ class MinimalConfig(ScenarioConfig):
     humans: int = Field(2, ge=1)
     robots: int = Field(2, ge=1)
     tasks: int = Field(4, ge=1)
+    improves: bool = False  #: an ImprovingScenario: the same, with the improver hook
 
 
 @dataclass(frozen=True)
@@ -50,7 +52,7 @@ class MinimalScenario:
 
     @classmethod
     def from_config(cls, config: MinimalConfig, plugins) -> MinimalScenario:
-        return cls(config, plugins)
+        return (ImprovingScenario if config.improves else cls)(config, plugins)
 
     @property
     def name(self) -> str:
@@ -110,6 +112,29 @@ class MinimalScenario:
                                 total_points=compiled.total_points, fidelity=fidelity or "count",
                                 sampled=None if seed is None else score, sample_seed=seed, tasks={}, humans={},
                                 robots={})
+
+
+class ImprovingScenario(MinimalScenario):
+    """The minimal scenario with an improver: single changes drawn from ``seed``, each kept where it scores more."""
+
+    def improve(self, context: Context, starts, *, seed: int, budget: int | None, own_starts: bool = False
+                ) -> dict[str, np.ndarray]:
+        compiled, left = self.compile(context), 100 if budget is None else budget
+        plans = [{f.name: np.array(p[f.name], dtype=np.int64) for f in self.decision_fields} for p in starts]
+        if own_starts:  # every task onboard, on the first robot
+            plans.append({f.name: np.zeros(len(context.tasks), dtype=np.int64) for f in self.decision_fields})
+        scores = [self.expected(compiled, p).score for p in plans[:left]]
+        best, score = plans[int(np.argmax(scores))], max(scores)
+        rng, left = np.random.default_rng(seed), left - len(scores)
+        sizes = {"robot": len(context.robots), "detect": len(context.humans) + 1}
+        while left > 0:
+            name = ("robot", "detect")[int(rng.integers(2))]
+            trial = {f: a.copy() for f, a in best.items()}
+            trial[name][rng.integers(len(context.tasks))] = rng.integers(sizes[name])
+            left -= 1
+            if (s := self.expected(compiled, trial).score) > score:
+                best, score = trial, s
+        return best
 
 
 @hookimpl
