@@ -14,8 +14,9 @@ decisions. Plan-states are inputs, not learned: a rollout returns them for PPO's
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import torch
@@ -26,13 +27,14 @@ from aehrl_core.config.parts import resolve
 from aehrl_core.domain.context import Context
 from aehrl_core.domain.plan import Plan
 from aehrl_core.domain.scenario import OutcomeHook, PlanStateHook, Scenario
+from aehrl_core.errors import ConfigError
 from aehrl_core.models.action_embedding import ActionEmbedding
 from aehrl_core.models.batch import ContextBatch
 from aehrl_core.models.embedding import EMBEDDINGS
 from aehrl_core.models.encoders import EncoderOut
 from aehrl_core.models.reference import OutcomeRows, Reference, reference_for
 from aehrl_core.models.plan_state import PlanState
-from aehrl_core.models.policies.protocol import Capabilities, IntraOptionPolicy
+from aehrl_core.models.policies.protocol import Capabilities, IntraOptionPolicy, ProposingPolicy
 from aehrl_core.models.shapes import check
 from aehrl_core.plugins import Plugins
 
@@ -67,6 +69,27 @@ class Option(nn.Module):
         self.capabilities = Capabilities.of(policy)
         self.value = nn.Sequential(nn.Linear(d, d), nn.Tanh(), nn.Linear(d, 1))
 
+    @property
+    def proposer(self) -> ProposingPolicy:
+        """The policy of an option whose policy declares ``proposes``, as the :class:`ProposingPolicy` the hierarchy
+        checked it to be when it was built."""
+        assert self.capabilities.proposes, self.name
+        return cast(ProposingPolicy, self.policy)
+
+    def encode(self, rows: ContextBatch, decisions: Mapping[str, torch.Tensor], plan: PlanState | None, *,
+               return_attention: bool = False) -> EncoderOut:
+        """Shapes: rows (B) -> EncoderOut: the embedding, then ``A_pre`` (the predecessors' ``decisions`` with the
+        ``plan``-state, then the reference plan of ``rows``) and the encoder."""
+        x = self.embedding(rows)
+        a_pre = None
+        if self.action is not None:
+            a_pre = self.action(x, {f.name: decisions[f.name] for f in self.predecessor_fields},
+                                plan if self.sees_plan else None)
+        if self.reference is not None:
+            ref = self.reference(x, rows.reference, OutcomeRows(**rows.outcome) if rows.outcome else None)
+            a_pre = ref if a_pre is None else a_pre + ref
+        return self.encoder(x, a_pre, return_attention=return_attention)
+
 
 class HierarchicalPolicy(nn.Module):
     """Shapes: ContextBatch (B contexts of one team size) -> PolicyOut."""
@@ -92,9 +115,14 @@ class HierarchicalPolicy(nn.Module):
                     _paper(pol_cfg, time_loads=False, order="context")
             fields = [by_name[f] for f in opt.fields]
             preds = [by_name[f] for p in opt.predecessors for f in config.options[owner[p]].fields]
-            options.append(Option(opt.name, fields, preds, embedding(dims, d), enc_cls(d, enc_cfg),
-                                  pol_cls(d, fields, pol_cfg), d, plan_dims=plan_dims if config.plan_state else None,
-                                  paper=config.paper, reference_fields=reference_fields, outcome_dims=outcome_dims))
+            emb, enc, policy = embedding(dims, d), enc_cls(d, enc_cfg), pol_cls(d, fields, pol_cfg)  # in this order
+            if Capabilities.of(policy).proposes and not isinstance(policy, ProposingPolicy):
+                raise ConfigError(f"policy '{opt.policy.type}' declares `proposes` but has no "
+                                  f"proposal(c, c_w, reference) (ProposingPolicy, docs/hooks.md); {config.name} "
+                                  "cannot be built", key=f"options[{n}].policy.type")
+            options.append(Option(opt.name, fields, preds, emb, enc, policy, d,
+                                  plan_dims=plan_dims if config.plan_state else None, paper=config.paper,
+                                  reference_fields=reference_fields, outcome_dims=outcome_dims))
             owner[opt.name] = n
         self.options = nn.ModuleList(options)
 
@@ -135,7 +163,6 @@ class HierarchicalPolicy(nn.Module):
             can = option.capabilities
             shared = repeat > 1 and option.action is None  # its tokens depend on the context alone
             own = batch if shared else full
-            x = option.embedding(own)
             if plans is not None:
                 plan = plans[n]
             elif option.sees_plan:
@@ -146,14 +173,7 @@ class HierarchicalPolicy(nn.Module):
                 blind = blind if blind is not None else self._plan_state(full, {})
                 plan = blind
             seen.append(plan)
-            a_pre = None
-            if option.action is not None:
-                a_pre = option.action(x, {f.name: decisions[f.name] for f in option.predecessor_fields},
-                                      plan if option.sees_plan else None)
-            if option.reference is not None:
-                ref = option.reference(x, own.reference, OutcomeRows(**own.outcome) if own.outcome else None)
-                a_pre = ref if a_pre is None else a_pre + ref
-            enc = option.encoder(x, a_pre, return_attention=return_attention)
+            enc = option.encode(own, decisions, plan, return_attention=return_attention)
             per_plan = _repeated(enc, repeat) if shared else enc
             once = shared and can.shares_repeats  # the policy decodes each context `repeat` times itself
             rows, tokens = (own, enc) if once else (full, per_plan)
@@ -186,11 +206,9 @@ class HierarchicalPolicy(nn.Module):
             raise ValueError(f"{self.config.name} does not propose changes to a plan: it needs a reference and a "
                              "policy that declares `proposes` in every option, none of them reading another's decisions")
         out: dict[str, torch.Tensor] = {}
-        for option in self.options:
-            x = option.embedding(batch)
-            ref = option.reference(x, batch.reference, OutcomeRows(**batch.outcome) if batch.outcome else None)
-            enc = option.encoder(x, ref)
-            out.update(option.policy.proposal(enc.c, enc.c_w, batch.reference))
+        for option in self.options:  # none sees another's decisions: A_pre is the reference alone
+            enc = option.encode(batch, {}, None)
+            out.update(option.proposer.proposal(enc.c, enc.c_w, batch.reference))
         return out
 
     def batch(self, contexts: Sequence[Context], references: Sequence[Reference] | None = None) -> ContextBatch:

@@ -8,16 +8,17 @@ policy written before a capability existed goes on working. The engine reads the
 :meth:`Capabilities.of`; docs/hooks.md ("Intra-option policies") lists them.
 
 A new capability is one more field of :class:`Capabilities`, off by default, whose comment says what a policy that
-declares it promises: a keyword argument of ``forward``, or a method of its own. ``proposes``, for example, promises
-a method that scores, per POI and field, each candidate relative to the reference's choice (``(B, j, n)`` per field),
-for a search that the policy guides.
+declares it promises: a keyword argument of ``forward``, or a method of its own, declared by a Protocol of its own
+beside :class:`IntraOptionPolicy`. ``proposes``, for example, promises :class:`ProposingPolicy`'s ``proposal``, which
+scores, per POI and field, each candidate relative to the reference's choice (``(B, j, n)`` per field), for a search
+that the policy guides; the hierarchy refuses a policy that declares it without the method when it is built.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, runtime_checkable
 
 from pydantic import BaseModel
 
@@ -55,9 +56,9 @@ class Capabilities:
     #: ``greedy`` may be a (B,) bool tensor: those rows decode greedily, the others sample what a batch of them
     #: alone would draw (``assign`` decodes its greedy and sampled plans in one pass)
     mixed_greedy: bool = False
-    #: the policy has ``proposal(c, c_w, reference) -> {field: (B, j, n)}``: per POI, how much it prefers each
-    #: candidate over the reference's choice there (its logit margins; the reference's own choice 0), what a
-    #: search that the policy guides walks (aehrl_core/planning/search.py). Needs ``reads_reference``
+    #: the policy is a :class:`ProposingPolicy`: ``proposal(c, c_w, reference) -> {field: (B, j, n)}``, per POI how
+    #: much it prefers each candidate over the reference's choice there (its logit margins; the reference's own
+    #: choice 0), what a search that the policy guides walks (aehrl_core/planning/search.py). Needs ``reads_reference``
     proposes: bool = False
 
     @classmethod
@@ -83,3 +84,17 @@ class IntraOptionPolicy(Protocol):
                  actions: dict[str, torch.Tensor] | None = None, *, plan: PlanState | None = None,
                  greedy: bool | torch.Tensor = False, generator: torch.Generator | None = None,
                  **declared: Any) -> DecodeOut: ...
+
+
+@runtime_checkable
+class ProposingPolicy(Protocol):
+    """What a policy that declares ``proposes`` has besides :class:`IntraOptionPolicy`.
+
+    Shapes: c[a] (B, n_a, d), c_w (B, d), reference[field] (B, j) -> {field: (B, j, n)}.
+    """
+
+    def proposal(self, c: dict[str, torch.Tensor], c_w: torch.Tensor, reference: dict[str, torch.Tensor]
+                 ) -> dict[str, torch.Tensor]:
+        """Per POI and field of the policy, how much it prefers each candidate over ``reference``'s choice there (0 on
+        that choice)."""
+        ...
