@@ -10,9 +10,9 @@ plus a suffix as ``aehrl evaluate`` names it: ``""`` is one pass) through ``load
 a model with a reference plan also has a row of its passes before the fallback to its reference's plan (the same
 call, read from its trace: ``..., before the fallback``);
 taking turns context by context, a slow minute slows every contender alike. Each plans context n with the seed
-``aehrl evaluate`` gives it (``plan_seed(0, n)``), so greedy's and local search's scores are the evaluation's. ``--controls B`` adds, at budget B,
-the search's controls (aehrl_core/planning/search.py): its walk in a random order from the same start, and in a random
-order from the reference's plan.
+``aehrl evaluate`` gives it (``plan_seed(0, n)``), so greedy's and local search's scores are the evaluation's.
+``--controls B`` adds, at budget B, the search's controls (:func:`control`, built from aehrl_core/planning/search.py's
+pieces): its walk in a random order from the same start, and in a random order from the reference's plan.
 
 Printed per contender: median milliseconds per plan, mean expected score, its ratio to greedy's on the same
 contexts, mean makespan; then at each local search budget's median time, the best learned contender that takes
@@ -34,8 +34,11 @@ import torch
 import aehrl_core as ae
 from aehrl_core.planning.assign import Assignment, PassTrace
 from aehrl_core.planning.decoding import Decoding
+from aehrl_core.domain.scenario import improver
 from aehrl_core.domain.streams import plan_seed
-from aehrl_core.planning.search import guided
+from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.models.reference import reference_for
+from aehrl_core.planning.search import Choice, Move, PolicyOrder, ranked_moves, search
 
 
 def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int], controls: list[int]
@@ -55,11 +58,40 @@ def contenders(run: str | None, scenario, suffixes: list[str], budgets: list[int
         out[f"{policy.name}{suffix}" if suffix else f"{policy.name}, one pass"] = \
             lambda c, n, d=decoding: policy.assign_with_trace([c], d, seed=n)
     for budget in controls:
-        for label, kwargs in (("random order", {"order": "random"}),
-                              ("random order from the reference", {"order": "random", "start": "reference"})):
+        for label, start in (("random order", "best"), ("random order from the reference", "reference")):
             out[f"{policy.name}+search@{budget}, {label}"] = \
-                lambda c, n, b=budget, k=kwargs: guided(policy.policy, scenario, c, b, seed=n, **k)[0]
+                lambda c, n, b=budget, s=start: control(policy.policy, scenario, c, b, seed=n, start=s)
     return out
+
+
+class RandomOrder:
+    """A control's move order: every single change, ranked as the policy's are (layer by layer) but by margins
+    drawn from ``rng`` instead of the policy's, a fresh draw for each plan."""
+
+    def __init__(self, rng: np.random.Generator, sizes: dict[str, tuple[int, int]]) -> None:
+        self.rng, self.sizes = rng, sizes
+
+    def __call__(self, choice: Choice) -> list[Move]:
+        drawn = {name: self.rng.random(shape) for name, shape in self.sizes.items()}
+        return ranked_moves(drawn, choice, list(self.sizes))
+
+
+def control(policy: HierarchicalPolicy, scenario, context, calls: int, *, seed: int, start: str) -> Choice:
+    """The search of ``+search@CALLS`` (aehrl_core/planning/search.py) with the policy's order replaced by a random
+    one (drawn from ``seed``), from the same start (``start="best"``: the better of the reference's plan and the
+    one-pass plan, one simulation) or from the reference's plan (``"reference"``); the scenario's improver finishes
+    it as it does the search. What is left of the search is the policy's contribution."""
+    compiled = scenario.compile(context)
+    policy_order = PolicyOrder(policy, scenario, context, compiled)
+    reference = reference_for(scenario, context, policy.config.reference, compiled)
+    if start == "best":  # one simulation
+        begin = policy_order.start(reference)
+        read, choice, score, left = begin.read, begin.choice, begin.score, calls - 1
+    else:
+        read, choice, score, left = policy_order.proposal(reference), reference.choice, reference.score, calls
+    order = RandomOrder(np.random.default_rng([seed, 17]), {name: a.shape for name, a in read.items()})
+    finish = improver(scenario, "search@CALLS")
+    return search(scenario, context, compiled, choice, score, left, order, finish, seed=seed)[0]
 
 
 def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, dict[str, list[float]]]:

@@ -289,8 +289,8 @@ class TrainedPolicy:
         if not self.policy.proposes:
             raise ArgumentError(f"{self.name} does not propose changes to a plan: search@CALLS needs a whole-plan "
                                 "model whose policy declares `proposes` (docs/hooks.md)")
-        improver(self.scenario, "search@CALLS")  # what the walk leaves of the budget goes to it
-        out = [guided(self.policy, self.scenario, c, calls, seed=seed) for c in contexts]
+        finish = improver(self.scenario, "search@CALLS")  # what the walk leaves of the budget goes to it
+        out = [guided(self.policy, self.scenario, c, calls, finish=finish, seed=seed) for c in contexts]
         return Decoded([choice for choice, _ in out], [t for _, t in out])
 
     def assign_with_trace(self, contexts: Sequence[Context], decoding: Decoding = Decoding(), *,

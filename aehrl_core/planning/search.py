@@ -8,14 +8,16 @@ and walks the single changes in the order the policy ranks them, each one simula
 more, until ``calls`` simulations are spent. When a proposal's changes are all tried (or after ``refresh`` kept
 changes, where ``refresh`` is set) the improved plan is read again as the reference and the walk goes on from its
 new proposal; a proposal whose every change has been tried without gain ends the walk, and what is left of the
-budget goes to the scenario's improver (:class:`~aehrl_core.domain.scenario.ImproverHook`) from the best plan, so
-the result is never worse than the plan the walk began from.
+budget goes to the finishing improver (the scenario's, :class:`~aehrl_core.domain.scenario.ImproverHook`) from the
+best plan, so the result is never worse than the plan the walk began from.
 
 The walk's order is *layered*: first each (POI, field)'s best change by margin, ranked over all of them, then each
 one's second best, and so on; the policy's top changes would otherwise crowd onto a few POIs.
 
-The engine knows only decision fields and index arrays; the scenario scores a plan (``expected``) and owns the
-improver. docs/training.md, "Search that the policy guides", has what it measured.
+The pieces are the benchmark's too: :func:`search` walks any :data:`MoveOrder` from any start, so
+``benchmarks/front.py`` measures what the policy adds (its controls: a random order, the reference's plan as the
+start). The engine knows only decision fields and index arrays; the scenario scores a plan (``expected``) and owns
+the improver. docs/training.md, "Search that the policy guides", has what it measured.
 """
 
 from __future__ import annotations
@@ -26,12 +28,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import torch
 
-from aehrl_core.domain.scenario import improver
-from aehrl_core.models.reference import describe, reference_for
+from aehrl_core.domain.context import Context
+from aehrl_core.domain.scenario import CompiledContext, ImproverHook, Scenario
+from aehrl_core.models.hierarchy import HierarchicalPolicy
+from aehrl_core.models.reference import Reference, describe, reference_for
 
 Choice = dict[str, np.ndarray]
 #: a plan's proposal: per field a (j, n) array, the policy's preference for each candidate over the plan's choice
 Proposal = dict[str, np.ndarray]
+#: one single change of a plan: ``(field, POI, candidate)``
+Move = tuple[str, int, int]
+#: the single changes of a plan, in the order the walk tries them
+MoveOrder = Callable[[Choice], list[Move]]
 
 
 @dataclass
@@ -41,15 +49,13 @@ class SearchTrace:
     start: float
     after_proposal: list[float] = field(default_factory=list)
     walked: int = 0  #: simulations spent walking proposals
-    annealed: int = 0  #: simulations left to the scenario's local search
+    annealed: int = 0  #: simulations left to the finishing improver
     kept: int = 0  #: changes kept
 
 
-def ranked_moves(proposal: Proposal, choice: Choice, fields: list[str], *, layered: bool = True
-                 ) -> list[tuple[str, int, int]]:
-    """The single changes ``(field, poi, candidate)`` a proposal ranks, best first (the plan's own choices left out).
-
-    ``layered``: each (POI, field)'s best change first, then each one's second best, ... ; else by margin alone."""
+def ranked_moves(proposal: Proposal, choice: Choice, fields: list[str]) -> list[Move]:
+    """The single changes a proposal ranks, best first (the plan's own choices left out), layer by layer: each
+    (POI, field)'s best change first, then each one's second best, ..."""
     keys, margins, which, pois, cands = [], [], [], [], []
     for f_index, name in enumerate(fields):
         margin = np.array(proposal[name], dtype=np.float64, copy=True)
@@ -59,7 +65,7 @@ def ranked_moves(proposal: Proposal, choice: Choice, fields: list[str], *, layer
         value = np.take_along_axis(margin, order, axis=1)
         rank = np.broadcast_to(np.arange(n - 1), order.shape)
         ok = np.isfinite(value)
-        keys.append(rank[ok] if layered else np.zeros(int(ok.sum()), dtype=np.int64))
+        keys.append(rank[ok])
         margins.append(value[ok])
         which.append(np.full(int(ok.sum()), f_index))
         pois.append(np.broadcast_to(np.arange(j)[:, None], order.shape)[ok])
@@ -69,25 +75,22 @@ def ranked_moves(proposal: Proposal, choice: Choice, fields: list[str], *, layer
     return [(fields[f[i]], int(t[i]), int(v[i])) for i in order]
 
 
-def walk(score: Callable[[Choice], float], propose: Callable[[Choice], Proposal], start: Choice, start_score: float,
-         fields: list[str], calls: int, *, first: Proposal | None = None, refresh: int = 0, layered: bool = True
-         ) -> tuple[Choice, float, SearchTrace]:
-    """The policy-ordered walk of the module's docstring, at most ``calls`` simulations; the best plan, its score,
-    and the trace. ``score`` is one simulation; ``propose`` one reading of the plan by the policy; ``first`` a
-    proposal already made (of another plan: the walk's first round walks it from ``start``)."""
+def walk(score: Callable[[Choice], float], order: MoveOrder, start: Choice, start_score: float, calls: int, *,
+         first: list[Move] | None = None, refresh: int = 0) -> tuple[Choice, float, SearchTrace]:
+    """The walk of the module's docstring, at most ``calls`` simulations; the best plan, its score, and the trace.
+    ``score`` is one simulation; ``order`` ranks a plan's changes (a reading of it by the policy); ``first`` the
+    changes of the first round, ranked already (where another plan's reading ranked them)."""
     cur = {name: np.asarray(a).copy() for name, a in start.items()}
     best = start_score
     trace = SearchTrace(start_score)
     left = calls
-    proposal = first
+    moves = first
     while left > 0:
-        moves = ranked_moves(proposal if proposal is not None else propose(cur), cur, fields, layered=layered)
-        proposal = None
         kept = 0
-        for name, t, v in moves:
+        for name, t, v in moves if moves is not None else order(cur):
             if left == 0:
                 break
-            old = cur[name][t]  # never v: a proposal's moves are distinct and leave out the plan's own choices
+            old = cur[name][t]  # never v: a ranking's moves are distinct and leave out the plan's own choices
             cur[name][t] = v
             s = score(cur)
             left -= 1
@@ -97,58 +100,77 @@ def walk(score: Callable[[Choice], float], propose: Callable[[Choice], Proposal]
                     break
             else:
                 cur[name][t] = old
+        moves = None
         trace.kept += kept
         trace.after_proposal.append(best)
-        if kept == 0:  # every change of this proposal tried without gain
+        if kept == 0:  # every change of this ranking tried without gain
             break
     trace.walked = calls - left
     return cur, best, trace
 
 
-def guided(policy, scenario, context, calls: int, *, seed: int = 0, refresh: int = 0, layered: bool = True,
-           anneal: bool = True, order: str = "policy", start: str = "best") -> tuple[Choice, SearchTrace]:
-    """A whole-plan ``policy`` (:class:`~aehrl_core.models.hierarchy.HierarchicalPolicy` that ``proposes``) guiding
-    ``calls`` simulations on ``context``: the module's search. Returns the best plan (index arrays) and its trace.
+class PolicyOrder:
+    """The policy's move order on one context: a plan read as the reference (its outcome simulated), the
+    proposal's changes ranked (:func:`ranked_moves`)."""
 
-    The first proposal reads the hierarchy's reference plan; its argmax is the one-pass plan (one simulation to
-    score it). ``anneal``: what the walk leaves of the budget goes to the scenario's ``local_search`` from the
-    best plan (without: the walk's plan as it ended). The controls that say what the policy adds: ``order="random"``
-    walks every single change in an order drawn from ``seed`` instead of the policy's; ``start="reference"``
-    starts from the reference's plan instead of the better of it and the one-pass plan."""
-    if order not in ("policy", "random") or start not in ("best", "reference"):
-        raise ValueError(f"order must be 'policy' or 'random', start 'best' or 'reference'; got {order!r}, {start!r}")
-    compiled = scenario.compile(context)
-    fields = [f.name for f in scenario.decision_fields]
-    left = calls
+    def __init__(self, policy: HierarchicalPolicy, scenario: Scenario, context: Context,
+                 compiled: CompiledContext) -> None:
+        self.policy, self.scenario, self.context, self.compiled = policy, scenario, context, compiled
+        self.fields = [f.name for f in scenario.decision_fields]
 
-    def score(choice: Choice) -> float:
-        return scenario.expected(compiled, choice)[0]
-
-    rng = np.random.default_rng([seed, 17])
-
-    def margins(described) -> Proposal:
+    def proposal(self, reference: Reference) -> Proposal:
+        """The policy's proposal on ``reference`` (one forward pass)."""
         with torch.no_grad():
-            out = policy.proposals(policy.batch([context], [described]))
-        return {name: out[name][0].numpy() for name in fields}
+            out = self.policy.proposals(self.policy.batch([self.context], [reference]))
+        return {name: out[name][0].numpy() for name in self.fields}
 
-    def propose(choice: Choice) -> Proposal:
-        if order == "random":  # every change equally likely to come first
-            return {name: rng.random(np.shape(first[name])) for name in fields}
-        return margins(describe(scenario, context, choice, compiled))
+    def __call__(self, choice: Choice) -> list[Move]:
+        return ranked_moves(self.proposal(describe(self.scenario, self.context, choice, self.compiled)), choice,
+                            self.fields)
 
-    reference = reference_for(scenario, context, policy.config.reference, compiled)
-    read = margins(reference)  # the policy's reading of the reference: its one-pass plan and first proposal
-    first = read if order == "policy" else {name: rng.random(read[name].shape) for name in fields}
-    begin, begin_score = reference.choice, reference.score
-    if start == "best":  # the one-pass plan where it scores more (ties: the reference's)
-        one_pass = {name: read[name].argmax(-1) for name in fields}
-        left -= 1
-        if (one_pass_score := score(one_pass)) > begin_score:
-            begin, begin_score = one_pass, one_pass_score
-    choice, best, trace = walk(score, propose, begin, begin_score, fields, left, first=first, refresh=refresh,
-                               layered=layered)
-    left -= trace.walked
-    if anneal and left > 0:
-        choice = improver(scenario, "search@CALLS").improve(context, [choice], seed=seed, budget=left)
+    def start(self, reference: Reference) -> Start:
+        """Where the guided search starts from ``reference``: its plan or the one-pass plan (the argmax of the
+        policy's reading of it, one simulation to score it), whichever scores more (ties: the reference's)."""
+        read = self.proposal(reference)
+        one_pass = {name: read[name].argmax(-1) for name in self.fields}
+        if (score := self.scenario.expected(self.compiled, one_pass).score) > reference.score:
+            return Start(one_pass, score, read)
+        return Start(reference.choice, reference.score, read)
+
+
+@dataclass(frozen=True)
+class Start:
+    """The plan a guided search walks from, its score, and the policy's reading of the reference (its first
+    proposal)."""
+
+    choice: Choice
+    score: float
+    read: Proposal
+
+
+def search(scenario: Scenario, context: Context, compiled: CompiledContext, start: Choice, start_score: float,
+           calls: int, order: MoveOrder, finish: ImproverHook | None, *, seed: int, first: list[Move] | None = None,
+           refresh: int = 0) -> tuple[Choice, SearchTrace]:
+    """From ``start`` (scored ``start_score``), :func:`walk` in ``order``, then what it leaves of ``calls`` to
+    ``finish`` from its best plan (None: the walk's plan as it ended). The best plan (index arrays) and the trace."""
+    choice, _, trace = walk(lambda c: scenario.expected(compiled, c).score, order, start, start_score, calls,
+                            first=first, refresh=refresh)
+    left = calls - trace.walked
+    if finish is not None and left > 0:
+        choice = finish.improve(context, [choice], seed=seed, budget=left)
         trace.annealed = left
     return choice, trace
+
+
+def guided(policy: HierarchicalPolicy, scenario: Scenario, context: Context, calls: int, *,
+           finish: ImproverHook | None, seed: int = 0, refresh: int = 0) -> tuple[Choice, SearchTrace]:
+    """A whole-plan ``policy`` (one that ``proposes``) guiding ``calls`` simulations on ``context``: the module's
+    search, finished by ``finish`` (the scenario's improver). Returns the best plan (index arrays) and its trace.
+
+    The first proposal reads the hierarchy's reference plan; its argmax is the one-pass plan (one simulation to
+    score it), and the walk starts from it where it scores more than the reference's (ties: the reference's)."""
+    compiled = scenario.compile(context)
+    order = PolicyOrder(policy, scenario, context, compiled)
+    begin = order.start(reference_for(scenario, context, policy.config.reference, compiled))
+    return search(scenario, context, compiled, begin.choice, begin.score, calls - 1, order, finish, seed=seed,
+                  first=ranked_moves(begin.read, begin.choice, order.fields), refresh=refresh)

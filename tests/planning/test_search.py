@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from aehrl_core.planning.decoding import Decoding
-from aehrl_core.planning.search import guided, ranked_moves, walk
+from aehrl_core.planning.search import guided, ranked_moves, search, walk
 
 FIELDS = ["a", "b"]
 
@@ -19,8 +19,6 @@ def test_moves_are_ranked_by_margin_layer_by_layer_and_never_the_plans_own_choic
     # layer 0: each (POI, field)'s best change; layer 1: the second best
     assert ranked_moves(proposal, choice, FIELDS) == [("b", 0, 1), ("a", 0, 1), ("a", 1, 2), ("b", 1, 0),
                                                        ("a", 0, 2), ("a", 1, 0)]
-    assert ranked_moves(proposal, choice, FIELDS, layered=False) == [("b", 0, 1), ("a", 0, 1), ("a", 1, 2),
-                                                                     ("a", 0, 2), ("b", 1, 0), ("a", 1, 0)]
 
 
 def _target_score(target):
@@ -38,15 +36,16 @@ def test_the_walk_keeps_only_what_scores_more_and_spends_at_most_its_calls():
         calls.append(1)
         return score(choice)
 
-    def propose(choice):  # a policy that knows the target: its changes rank first
-        return {f: np.where(np.arange(n)[None, :] == target[f][:, None], 1.0, -1.0) for f, n in (("a", 3), ("b", 2))}
+    def order(choice):  # a policy that knows the target: its changes rank first
+        margins = {f: np.where(np.arange(n)[None, :] == target[f][:, None], 1.0, -1.0) for f, n in (("a", 3), ("b", 2))}
+        return ranked_moves(margins, choice, FIELDS)
 
-    best, value, trace = walk(counted, propose, start, score(start), FIELDS, 50, refresh=2)
+    best, value, trace = walk(counted, order, start, score(start), 50, refresh=2)
     assert value == 6.0 and all((best[f] == target[f]).all() for f in FIELDS)
     assert len(calls) == trace.walked <= 50 and trace.kept == 4
     assert trace.after_proposal == sorted(trace.after_proposal)  # never worse after a proposal
 
-    few, value, trace = walk(counted, propose, start, score(start), FIELDS, 2)
+    few, value, trace = walk(counted, order, start, score(start), 2)
     assert trace.walked == 2 and value == score(start) + 2
     assert all((start[f] == 0).all() for f in FIELDS)  # the start is not changed in place
 
@@ -70,13 +69,26 @@ def test_the_guided_search_plans_from_the_policys_reading_and_is_never_worse_tha
         assert torch.all(margins.gather(-1, batch.reference[name].unsqueeze(-1)) == 0)
 
     compiled = setting_a.compile(context)
-    start = reference_for(setting_a, context, "greedy", compiled).score
-    for kwargs in ({}, {"order": "random"}, {"start": "reference", "anneal": False}):
-        choice, trace = guided(policy, setting_a, context, 60, seed=1, **kwargs)
-        assert setting_a.expected(compiled, choice)[0] >= trace.start >= start
-        assert trace.walked + trace.annealed + (0 if kwargs.get("start") else 1) <= 60
-    with pytest.raises(ValueError, match="order must be"):
-        guided(policy, setting_a, context, 10, order="best")
+    reference = reference_for(setting_a, context, "greedy", compiled)
+    for finish in (setting_a, None):  # finished by the scenario's improver, or the walk's plan as it ended
+        choice, trace = guided(policy, setting_a, context, 60, finish=finish, seed=1)
+        assert setting_a.expected(compiled, choice).score >= trace.start >= reference.score
+        assert trace.walked + trace.annealed + 1 <= 60 and (finish is not None or trace.annealed == 0)
+
+
+def test_the_search_walks_any_order_from_any_start_and_its_improver_has_what_the_walk_leaves(setting_a):
+    context = setting_a.context("evaluation", 0, 0)
+    compiled = setting_a.compile(context)
+    start = {f: np.asarray(a) for f, a in setting_a.check(setting_a.plugins.baselines.get("greedy")(
+        setting_a, context), context).choice.items()}
+    score = setting_a.expected(compiled, start).score
+    nothing = []  # an order with no change to try: the walk ends at once, the improver has every call
+    choice, trace = search(setting_a, context, compiled, start, score, 30, lambda choice: nothing, setting_a, seed=2)
+    assert (trace.walked, trace.annealed) == (0, 30) and setting_a.expected(compiled, choice).score >= score
+    again = setting_a.improve(context, [start], seed=2, budget=30)
+    assert all(np.array_equal(choice[f], again[f]) for f in choice)
+    choice, trace = search(setting_a, context, compiled, start, score, 30, lambda choice: nothing, None, seed=2)
+    assert trace.annealed == 0 and all(np.array_equal(choice[f], start[f]) for f in start)
 
 
 def test_search_is_a_contender_of_its_own():
