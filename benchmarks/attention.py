@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
             for what, options in cases.items():
                 with _uniform(trained.policy, options) as policy, torch.no_grad():
                     choices = policy.choices(policy(batch, greedy=True).actions)
-                score = np.mean([scenario.expected(c, ch)[0] for c, ch in zip(compiled, choices)])
+                score = np.mean([scenario.expected(c, ch).score for c, ch in zip(compiled, choices)])
                 print(f"  greedy plans, {what:<22} {score:8.1f}")
     return 0
 

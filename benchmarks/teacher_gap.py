@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     fields = list(teacher[0])
 
     def mean_score(plans) -> float:
-        return float(np.mean([scenario.expected(c, p)[0] for c, p in zip(compiled, plans)]))
+        return float(np.mean([scenario.expected(c, p).score for c, p in zip(compiled, plans)]))
 
     base_s, base_t = mean_score(student), mean_score(teacher)
     print(f"{trained.name} ({args.run}) on {args.contexts} validation contexts of {scenario.name}: greedy "

@@ -41,7 +41,7 @@ def describe(scenario: Scenario, context: Context, choice: Choice,
     compiled = compiled if compiled is not None else scenario.compile(context)
     outcome = scenario.outcome(compiled, choice) if isinstance(scenario, OutcomeHook) else None
     return Reference({f: np.asarray(a, dtype=np.int64) for f, a in choice.items()}, outcome,
-                     scenario.expected(compiled, choice)[0])
+                     scenario.expected(compiled, choice).score)
 
 
 def reference_for(scenario: Scenario, context: Context, name: str,

@@ -67,14 +67,14 @@ def pruned(scenario, compiled, choice: dict[str, np.ndarray]) -> dict[str, np.nd
     """``choice`` with each entity-valued decision of a token field (in field, then task order) set to the token
     (index 0) where the plan so changed scores at least as much: one simulation per such decision."""
     out = {f: np.array(a, dtype=np.int64) for f, a in choice.items()}
-    score = scenario.expected(compiled, out)[0]
+    score = scenario.expected(compiled, out).score
     for field in scenario.decision_fields:
         if field.token is None:
             continue
         values = out[field.name]
         for t in np.flatnonzero(values != 0):
             old, values[t] = values[t], 0
-            s = scenario.expected(compiled, out)[0]
+            s = scenario.expected(compiled, out).score
             if s >= score:
                 score = s
             else:

@@ -84,8 +84,8 @@ def test_a_transformed_context_and_the_mapped_back_plan_score_the_same(setting_a
             choice = _random_choice(moved, rng)
             if transform.order is not None:
                 choice["nav"][:] = 0
-            here = setting_a.expected(setting_a.compile(moved), choice)[0]
-            back = setting_a.expected(setting_a.compile(context), map_back(setting_a, choice, transform))[0]
+            here = setting_a.expected(setting_a.compile(moved), choice).score
+            back = setting_a.expected(setting_a.compile(context), map_back(setting_a, choice, transform)).score
             assert back == pytest.approx(here, rel=1e-9, abs=1e-9)
 
 

@@ -84,7 +84,7 @@ BASELINES = (("random", None, 1), ("greedy", None, 2), ("local_search", 60, 10))
 
 def _score(scenario, context, compiled, plan) -> float:
     indexed = scenario.check(plan, context)
-    return scenario.expected(compiled, indexed.choice, indexed.routes)[0]
+    return scenario.expected(compiled, indexed.choice, indexed.routes).score
 
 
 def _baseline_scores(scenario, contexts, baselines=BASELINES):

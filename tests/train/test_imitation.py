@@ -46,7 +46,7 @@ def test_the_teachers_index_arrays_simulate_to_the_score_of_its_plan():
         context = scenario.context(*key)
         plan = scenario.plugins.baselines.get("local_search")(scenario, context, seed=7, budget=40)
         want = scenario.simulate(context, plan).expected
-        assert scenario.expected(scenario.compile(context), choice)[0] == pytest.approx(want, abs=1e-9)
+        assert scenario.expected(scenario.compile(context), choice).score == pytest.approx(want, abs=1e-9)
 
 
 @pytest.mark.slow(seconds=15)
@@ -148,8 +148,8 @@ def test_from_polish_from_on_the_teacher_searches_from_the_policys_best_plan_and
     starts = []
     for (key, _, _, _, start), plan in asked[1]:
         compiled = scenario.compile(scenario.context(*key))
-        starts.append(scenario.expected(compiled, start)[0])
-        assert scenario.expected(compiled, plan)[0] >= starts[-1] - 1e-9  # annealing keeps the best seen
+        starts.append(scenario.expected(compiled, start).score)
+        assert scenario.expected(compiled, plan).score >= starts[-1] - 1e-9  # annealing keeps the best seen
     assert second["imitation/start_score_mean"] == pytest.approx(np.mean(starts), abs=1e-9)
     # the policy's plans are not the scenario's and seed's alone: the polished iteration is not cached
     assert len(list((tmp_path / "teacher").glob("teacher-*.npz"))) == 1
@@ -176,6 +176,7 @@ def test_pruning_sets_to_the_token_each_decision_that_earns_nothing_and_leaves_t
     from types import SimpleNamespace
 
     from aehrl_core.domain.fields import DecisionField
+    from aehrl_core.domain.scenario import Expected
     from aehrl_core.train.imitation import pruned
 
     # an additive toy score: task t with nav value v earns worth[t][v]; the token (0) earns 0
@@ -184,7 +185,7 @@ def test_pruning_sets_to_the_token_each_decision_that_earns_nothing_and_leaves_t
 
     def expected(compiled, choice):
         calls.append(1)
-        return sum(worth[t].get(int(v), 0.0) for t, v in enumerate(choice["nav"])), 0.0
+        return Expected(sum(worth[t].get(int(v), 0.0) for t, v in enumerate(choice["nav"])), 0.0)
 
     fields = (DecisionField("robot", "robots"), DecisionField("nav", "humans", "auto"))
     toy = SimpleNamespace(decision_fields=fields, expected=expected)
@@ -202,7 +203,7 @@ def test_a_pruned_teacher_scores_no_lower_and_is_cached_apart(tmp_path, one_torc
     jobs = [(k, "local_search", 40, 7, None) for k in keys]
     for key, plain, cut in zip(keys, teach(scenario, jobs), teach(scenario, jobs, prune=True)):
         compiled = scenario.compile(scenario.context(*key))
-        assert scenario.expected(compiled, cut)[0] >= scenario.expected(compiled, plain)[0]
+        assert scenario.expected(compiled, cut).score >= scenario.expected(compiled, plain).score
         assert all(np.all((cut[f] == 0) | (cut[f] == plain[f])) for f in ("nav", "capture", "detect"))
         assert cut["robot"].tolist() == plain["robot"].tolist()
     imitation = {"iterations": 1, "teacher": "local_search", "budget": 20, "steps": 1, "minibatch": 4,
