@@ -20,16 +20,15 @@ minibatch shuffler, the sampled-reward seeds and the team-size draws; contexts a
 the stream.
 
 Which contexts an iteration trains on, one team size a batch, is ``contexts.py``'s; validation contexts of
-several sizes are scored one size at a time.
+several sizes are scored one size at a time. The iteration's plans, sampled and then scored, are ``plans.py``'s
+records.
 """
 
 from __future__ import annotations
 
-import functools
 import json
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -41,56 +40,9 @@ from aehrl_core.train.advantages import shared_advantages, value_advantages
 from aehrl_core.train.config import PPOConfig
 from aehrl_core.train.contexts import RunContexts, cached
 from aehrl_core.train.imitation import Imitation
+from aehrl_core.train.plans import Rollout, Sampled
 from aehrl_core.train.ppo import normalise, ppo_loss, value_loss
-from aehrl_core.train.rollout import Job, Pending, Scorer
-
-
-@dataclass
-class Rollout:
-    """One iteration's plans for PPO's update: ``samples`` plans of each context of ``contexts``, in a row
-    (``c0 c0 c1 c1 ...``), what the policy gave for them, their advantages and their rewards.
-
-    Shapes: out.logp[o] (B * N, j, f_o); advantages (B * N, n_options); rewards (B * N,).
-    """
-
-    contexts: ContextBatch
-    samples: int
-    out: PolicyOut
-    advantages: torch.Tensor
-    rewards: torch.Tensor
-
-    @property
-    def size(self) -> int:
-        return self.rewards.shape[0]
-
-    @functools.cached_property
-    def plans(self) -> ContextBatch:
-        """Each context once per plan."""
-        return self.contexts.repeat(self.samples)
-
-    def rescore(self, policy: HierarchicalPolicy, idx: torch.Tensor | None) -> PolicyOut:
-        """The policy's distribution over the plans ``idx``; None: every plan in order, each context encoded once
-        where an option allows."""
-        out = self.out
-        if idx is None:
-            return policy(self.contexts, out.actions, repeat=self.samples, plans=out.plans)
-        plans = [None if p is None else p.index(idx) for p in out.plans] if out.plans else None
-        return policy(self.plans.index(idx), {f: a[idx] for f, a in out.actions.items()}, plans=plans)
-
-
-@dataclass
-class Sampled:
-    """One iteration's plans, sampled and handed to the simulator workers (``scores`` pending): what PPO's update
-    learns from once the scores are in. ``seeds``: per context, its plans' reward seeds (``reward: sampled``).
-
-    Shapes: contexts (B contexts); out.actions[field] (B * N, j)."""
-
-    iteration: int
-    keys: list
-    contexts: ContextBatch
-    out: PolicyOut
-    seeds: list[list[int]] | None
-    scores: Pending
+from aehrl_core.train.rollout import Job, Scorer
 
 
 def attention_entropy(maps: dict[str, torch.Tensor]) -> float:
