@@ -2,6 +2,10 @@
 
 Workers rebuild the scenario from its config and regenerate contexts from ``(split, seed, index)``,
 so only small index arrays cross process borders. With ``workers=0`` everything runs here.
+
+Each worker is a process with a pipe of its own: work is written to it by the calling thread the moment it is
+handed over (a pool with a feeder thread would wait for the interpreter lock that the training loop holds while
+it learns), and a worker's results are read in the order it was given its work.
 """
 
 from __future__ import annotations
@@ -9,10 +13,12 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
+import pickle
 import signal
 import sys
+import threading
+import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,23 +118,113 @@ def worker_scenario() -> Scenario:
     return _WORKER["scenario"]
 
 
+def _serve(conn, config: dict, parent: int, nice: int) -> None:
+    """A worker's life: ``(function, items)`` in, ``(True, result)`` or ``(False, error)`` out, until ``None`` or
+    the parent's end of the pipe closes. Ctrl-C is the parent's to handle: it ends the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _init(config, parent, nice)
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        work, items = message
+        try:
+            reply = (True, work(items))
+        except Exception as exc:  # noqa: BLE001 -- handed to the parent, which raises it
+            reply = (False, _portable(exc))
+        conn.send(reply)
+
+
+def _portable(exc: Exception) -> Exception:
+    """``exc`` if it survives pickling, else a RuntimeError with its traceback's text."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001 -- any failure to pickle
+        return RuntimeError("".join(traceback.format_exception(exc)))
+
+
+class _Worker:
+    """One simulator process, its pipe, and a thread here that reads its results as they come (so that neither
+    side ever waits on a full pipe); ``sent`` counts the work written, results are kept by ticket until taken."""
+
+    def __init__(self, ctx, initargs: tuple) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_serve, args=(child, *initargs), daemon=True)
+        self.process.start()
+        child.close()
+        self.sent = 0
+        self.results: dict[int, tuple] = {}
+        self.ready = threading.Condition()
+        self.dead = False
+        self.reader = threading.Thread(target=self._read, daemon=True, name="aehrl-scorer-reader")
+        self.reader.start()
+
+    def _read(self) -> None:
+        read = 0
+        while True:
+            try:
+                reply = self.conn.recv()
+            except (EOFError, OSError):
+                with self.ready:
+                    self.dead = True
+                    self.ready.notify_all()
+                return
+            with self.ready:
+                self.results[read] = reply
+                self.ready.notify_all()
+            read += 1
+
+    def send(self, work: Callable[[list], list], items: list) -> int:
+        self.conn.send((work, items))
+        self.sent += 1
+        return self.sent - 1
+
+    def result(self, ticket: int) -> list:
+        with self.ready:
+            while ticket not in self.results:
+                if self.dead:
+                    raise RuntimeError(f"a simulator worker died (exit code {self.process.exitcode}); "
+                                       "see its error above")
+                self.ready.wait(0.5)
+            ok, value = self.results.pop(ticket)
+        if not ok:
+            raise value
+        return value
+
+    def close(self) -> None:
+        try:
+            self.conn.send(None)
+        except OSError:
+            pass
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join()
+        self.reader.join(timeout=5)
+        self.conn.close()
+
+
 class Pending:
     """Work handed to the workers (:meth:`Scorer.submit`) and not yet waited for: :meth:`result` waits for it and
     gives one result per item, in the items' order, however the workers shared them."""
 
-    def __init__(self, size: int, chunks: int, futures: list[Future] | None, local: Callable[[], list] | None
+    def __init__(self, size: int, tickets: list[tuple[_Worker, int]] | None, local: Callable[[], list] | None
                  ) -> None:
-        self.size, self.chunks, self._futures, self._local = size, chunks, futures, local
+        self.size, self._tickets, self._local = size, tickets, local
         self._out: list | None = None
 
     def result(self) -> list:
         if self._out is None:
-            if self._futures is None:
+            if self._tickets is None:
                 self._out = self._local()
             else:
                 self._out = [None] * self.size
-                for n, future in enumerate(self._futures):
-                    self._out[n::self.chunks] = future.result()
+                for n, (worker, ticket) in enumerate(self._tickets):
+                    self._out[n::len(self._tickets)] = worker.result(ticket)
         return self._out
 
 
@@ -138,11 +234,11 @@ class Scorer:
     def __init__(self, scenario: Scenario, workers: int) -> None:
         self.scenario, self.workers = scenario, workers
         self.cache: dict = {}
-        self.pool = None
+        self.pool: list[_Worker] | None = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), int(os.environ.get("AEHRL_WORKER_NICE", "0")))
-            self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
+            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), 0)
+            self.pool = [_Worker(ctx, initargs) for _ in range(workers)]
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
         return self.score_later(jobs).result()
@@ -161,9 +257,8 @@ class Scorer:
         :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``."""
         items = list(items)
         if self.pool is None or len(items) < 2:
-            return Pending(len(items), 1, None, lambda: local(items))
-        chunks = [items[n::self.workers] for n in range(self.workers)]
-        return Pending(len(items), self.workers, [self.pool.submit(work, chunk) for chunk in chunks], None)
+            return Pending(len(items), None, lambda: local(items))
+        return Pending(len(items), [(w, w.send(work, items[n::len(self.pool)])) for n, w in enumerate(self.pool)], None)
 
     def score_later(self, jobs: Sequence[Job]) -> Pending:
         """:meth:`score` started in the workers, not waited for (:meth:`submit`)."""
@@ -177,7 +272,8 @@ class Scorer:
 
     def close(self) -> None:
         if self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+            for worker in self.pool:
+                worker.close()
             self.pool = None
 
     def __enter__(self) -> Scorer:

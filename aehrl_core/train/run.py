@@ -230,7 +230,8 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                     _write_checkpoint(out, tracker, logged, trainer.state_dict(), state, pending)
                     snapshot = None
                 else:
-                    snapshot = (copy.deepcopy(trainer.state_dict()), copy.deepcopy(state), list(pending))
+                    snapshot = (_copied(trainer.state_dict()), {**state, "history": list(state["history"])},
+                                list(pending))
                 bar.update(1)
                 bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
                                 val=f"{state['best']['val/score_mean']:.1f}" if state["best"] else "-")
@@ -251,6 +252,21 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: dict, state: 
                     state["finished"] = True
                     _write_checkpoint(out, None, logged, trainer.state_dict(), state, pending)
     return _result(out, trainer, state)
+
+
+def _copied(state: Any) -> Any:
+    """A trainer state that the next iteration leaves as it is: every tensor cloned, every container copied
+    (``copy.deepcopy`` of the same took a fifth of a WP1 iteration)."""
+    if isinstance(state, torch.Tensor):
+        return state.clone()
+    if isinstance(state, dict):
+        out = type(state)((k, _copied(v)) for k, v in state.items())
+        if hasattr(state, "_metadata"):  # a module's state dict: the versions its load reads
+            out._metadata = copy.deepcopy(state._metadata)
+        return out
+    if isinstance(state, (list, tuple)):
+        return type(state)(_copied(v) for v in state)
+    return copy.copy(state)
 
 
 def _result(out: Path, trainer: PPOTrainer, state: dict) -> TrainResult:

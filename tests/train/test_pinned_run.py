@@ -15,7 +15,8 @@ import aehrl_core as ae
 
 TINY = {"batch_contexts": 4, "samples_per_context": 2, "minibatch": 4, "epochs": 1, "validation_contexts": 4,
         "validate_every": 2, "workers": 0, "threads": 1,
-        "imitation.iterations": 0}  # PPO alone, as recorded (the bundled hierarchies warm-start first)
+        "imitation.iterations": 0,  # PPO alone, as recorded (the bundled hierarchies warm-start first)
+        "lookahead": False}  # sample, simulate, update in turn, as recorded (tests/train/test_lookahead.py: the other)
 TIMED = ("time/", "throughput/")
 PINNED = [{"iteration": 0,
            "train/score_mean": 122.79544245752794,
