@@ -10,8 +10,8 @@ embedding: {type: linear, d: 64}
 options:
   - name: plan
     fields: [robot, nav, capture, detect]
-    encoder: {type: hca, heads: 4, layers: 2}
-    policy: {type: nar}
+    encoder: {type: hca, heads: 4, layers: 2, log_scale: true}
+    policy: {type: nar, bias_per_candidates: true}
 trainer:
   type: ppo
   iterations: 1300  # its time: docs/training.md, "Training WP1"

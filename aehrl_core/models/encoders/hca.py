@@ -18,7 +18,9 @@ tokens differ across entities by a few hundredths, too little for the softmax to
 ``tied_init`` starts ``W_K`` equal to ``W_Q`` (orthogonal, scaled): each token then attends mostly to
 itself (measured on setting (a): self-weight 0.43 instead of 1/62, entropy 0.79 of ``log F``), so its
 own ``A_pre`` row -- a human's committed hours, a task's image quality -- reaches it from the start
-instead of as a 1/F share of a common mean; training moves the attention from there.
+instead of as a 1/F share of a common mean; training moves the attention from there. ``log_scale`` multiplies
+the logits by ``log F / log 64`` (log-n scaled attention): with it a row's entropy as a share of ``log F`` does not
+spread as the team grows, so one model trained across team sizes attends alike at each.
 """
 
 from __future__ import annotations
@@ -45,6 +47,13 @@ class AttentionConfig(StrictModel):
     #: blocks stacked per attribute: layer ``l + 1`` reads layer ``l``'s tokens, every layer the same ``A_pre``
     #: (a whole-plan model attends twice, docs/model.md §6.7); the attention returned is the last layer's
     layers: int = Field(1, ge=1, le=8)
+    #: the logits times ``log F / log 64`` (1 at 64 tokens, about setting (a)'s 62): log-n scaled attention, which
+    #: keeps a row's entropy from spreading as the tokens grow, so that one model attends alike at every team size
+    log_scale: bool = False
+
+
+#: the token count at which :attr:`AttentionConfig.log_scale` multiplies the logits by one
+LOG_SCALE_TOKENS = 64
 
 
 class AttributeAttention(nn.Module):
@@ -67,6 +76,7 @@ class AttributeAttention(nn.Module):
         self.w_ke = nn.Linear(d, hd, bias=False) if action_value and config.action_keys else None
         self.ffn = nn.Sequential(nn.Linear(d, config.ffn_mult * d), nn.ReLU(), nn.Linear(config.ffn_mult * d, d))
         self.norm = nn.LayerNorm(d)
+        self.log_scale = config.log_scale
         self.norm_q = nn.LayerNorm(d) if config.pre_norm else None
         self.norm_kv = nn.LayerNorm(d) if config.pre_norm else None
         if config.tied_init is not None:  # every token starts out attending mostly to itself
@@ -96,7 +106,10 @@ class AttributeAttention(nn.Module):
         if use_pre and self.w_ke is not None:
             keys = keys + self.w_ke(a_pre)
         q, k = self._heads(self.w_q(x_q)), self._heads(keys)
-        weights = torch.softmax(q @ k.transpose(-1, -2) / math.sqrt(self.dk), dim=-1)  # (B, H, n, F)
+        scale = 1.0 / math.sqrt(self.dk)
+        if self.log_scale:
+            scale *= math.log(f) / math.log(LOG_SCALE_TOKENS)
+        weights = torch.softmax(q @ k.transpose(-1, -2) * scale, dim=-1)  # (B, H, n, F)
         out = self.proj_f(self._merge(weights @ self._heads(self.w_vf(x_kv))))
         if use_pre:
             out = out + self.proj_e(self._merge(weights @ self._heads(self.w_ve(a_pre))))

@@ -2,8 +2,9 @@
 
 Where the plan-state (``plan_state.py``) estimates what partial decisions imply and ignores waiting, an
 outcome is what the event simulation of the whole plan gives, queueing included. Every time is a share of
-the plan's own horizon ``H`` (its makespan), every count is a share of the POIs, so the rows stay O(1)
-when the team, the POIs and the mission grow 4x (setting (c)); the horizon itself enters once, in hours
+the plan's own horizon ``H`` (its makespan), every count is a share of an even split (a human's jobs times the
+humans over the POIs, as the plan-state's counts are), so the rows mean the same when the team, the POIs and the
+mission grow 4x (setting (c)); the horizon itself enters once, in hours
 over four (the fatigue clock's span), because fatigue runs on absolute time.
 
 - task (j, 15): arrival, image ready, classification start and end, queueing wait (each / H), the wait
@@ -12,10 +13,10 @@ over four (the fatigue clock's span), because fatigue runs on absolute time.
   in its robot's route (0 first, 1 last), scored before the deadline, slack to the deadline (/ deadline,
   clipped to [-1, 1]; 0 without one), H in hours / 4;
 - human (k, 12): busy share in each quarter of [0, H] (4), idle time before its first job, its last job's
-  end (each / H), that end in hours / 4 (its fatigue clock), jobs and classifications (/ j), busy
+  end (each / H), that end in hours / 4 (its fatigue clock), jobs and classifications (x k / j), busy
   seconds / H, the mean success of its classifications (0.5 without one), its longest wait / H;
-- robot (i, 4): tasks (/ j), return time / H, first arrival / H, expected points it carries
-  (/ total points).
+- robot (i, 4): tasks (x i / j), return time / H, first arrival / H, expected points it carries
+  (x i / total points).
 """
 
 from __future__ import annotations
@@ -78,17 +79,17 @@ def outcome_rows(compiled: CompiledContext, out: Outcome, routes: Sequence[Seque
         humans[h, 4], humans[h, 5] = s.min() / horizon, e.max() / horizon
         humans[h, 6] = e.max() / HOUR / 4.0
         classified = [b[3] for b in jobs if b[2] == CLASSIFY]
-        humans[h, 7], humans[h, 8] = len(jobs) / j, len(classified) / j
+        humans[h, 7], humans[h, 8] = len(jobs) * k / j, len(classified) * k / j
         humans[h, 9] = (e - s).sum() / horizon
         humans[h, 10] = p[classified].mean() if classified else 0.5
         humans[h, 11] = wait[classified].max() / horizon if classified else 0.0
     robots = np.zeros((i, ROBOT_DIM))
     for r, route in enumerate(routes):
-        robots[r, 0] = len(route) / j
+        robots[r, 0] = len(route) * i / j
         robots[r, 1] = out.robot_end[r] / horizon
         if route:
             robots[r, 2] = out.arrive[route[0]] / horizon
-            robots[r, 3] = float((pts[route] * (2.0 * p[route] - 1.0)).sum()) / compiled.total_points
+            robots[r, 3] = float((pts[route] * (2.0 * p[route] - 1.0)).sum()) * i / compiled.total_points
     return {"tasks": tasks.astype(np.float32), "humans": humans.astype(np.float32),
             "robots": robots.astype(np.float32)}
 
