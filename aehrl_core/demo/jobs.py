@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from aehrl_core.demo.worker import Step
+from aehrl_core.planning.decoding import ContenderName
 from aehrl_core.tracking import TAG_EVALUATION_ID, TAG_MODEL, Tracker
 from aehrl_core.train import checkpoint as ck
 
@@ -53,10 +54,9 @@ def _train_step(name: str, iterations: int, run_dir: Path, args: argparse.Namesp
     """The training of a model: none where it is finished (every iteration, its artifacts, its MLflow run ended
     FINISHED), a resume where it was stopped short of that, a new one where it never reached a checkpoint."""
     if (run_dir / ck.STATE).is_file():
-        state = ck.load_tensors(run_dir / ck.STATE)
-        done = int(state["trainer"]["iteration"])
-        run = json.loads(state["run"])
-        if done >= iterations and run.get("finished") and tracker.status(run["run_id"]) == "FINISHED":
+        run = ck.load_state(run_dir / ck.STATE).run
+        done = run.iterations
+        if done >= iterations and run.finished and tracker.status(run.run_id) == "FINISHED":
             return None, f"already trained ({done} iterations)"
         return ("train", {"resume": str(run_dir), "iterations": iterations, "progress": False}), \
             f"resumed at iteration {done}"
@@ -73,8 +73,8 @@ def _evaluated(path: Path, specs: list[str], args: argparse.Namespace, tracker: 
     if not path.is_file():
         return False
     report = json.loads(path.read_text(encoding="utf-8"))
-    wanted = [(source or given.partition("@")[0], int(given.partition("@")[2] or 0) or None)
-              for given, source in zip(specs, sources or [None] * len(specs))]
+    named = [ContenderName.parse(given) for given in specs]
+    wanted = [(source or name.name, name.budget) for name, source in zip(named, sources or [None] * len(specs))]
     if (report.get("episodes"), report.get("seed")) != (args.episodes, args.seed) or \
             [(c["source"], c["budget"]) for c in report.get("contenders", [])] != wanted:
         return False
