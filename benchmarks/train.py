@@ -5,8 +5,11 @@
 A setting is a letter (``a``: setting_a) or a scenario's name (``mix``: setting_mix, whose iterations each
 draw a team size: their sizes are printed beside their times).
 
-Uses the hierarchy's default trainer settings (see docs/training.md; ``--set threads=1`` to try
-others). The first iteration (worker start-up) is not timed. A hierarchy with the imitation warm start
+Uses the hierarchy's default trainer settings (see docs/training.md; ``--set threads=1`` or
+``--set lookahead=false`` to try others). Each phase is shown in seconds and as a share of the iteration; with
+``lookahead`` the simulation runs in the workers while this process updates, so ``simulate`` is only the time this
+process waits for it. ``cpu`` is the CPU used per second of wall time (100 % = one core busy), of this process
+(``main``) and of the simulator workers together. The first iteration (worker start-up) is not timed. A hierarchy with the imitation warm start
 (aehrl4: its first 20 iterations learn local search's plans) times warm-start iterations first: each kind
 of iteration gets a row of its own, with the phases its metrics name (``time/*``; ``-`` where that kind
 has no such phase), and ``--set imitation.iterations=0`` times PPO iterations alone. ``--busy`` measures
@@ -51,9 +54,24 @@ def by_kind(timed: list[tuple[float, dict[str, float]]]) -> dict[str, tuple[int,
     return out
 
 
-def _phase(mean: dict[str, float], phase: str) -> str:
+def _phase(mean: dict[str, float], phase: str, wall: float) -> str:
+    """A phase's seconds per iteration and its share of the iteration (``-`` where this kind has no such phase)."""
     value = mean.get(f"time/{phase}_s")
-    return f"{'-' if value is None else f'{value:.2f}':>9}"
+    return f"{'-' if value is None else f'{value:.2f} {value / wall:>3.0%}':>12}"
+
+
+def cpu_seconds(process) -> tuple[float, float]:
+    """CPU seconds (user + system) so far of this process and of its children alive now (the simulator workers)."""
+    import psutil
+
+    def used(p) -> float:
+        try:
+            t = p.cpu_times()
+            return t.user + t.system
+        except psutil.NoSuchProcess:
+            return 0.0
+
+    return used(process), sum(used(c) for c in process.children(recursive=True))
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -76,11 +94,14 @@ def main(argv: list[str] | None = None) -> None:
     from aehrl_core.train.rollout import Scorer
     from aehrl_core.train.run import parse_overrides, resolve_trainer
 
+    import psutil
+
+    me = psutil.Process()
     plugins = default_plugins()
     hierarchy = load_hierarchy(hierarchy_path(args.model), plugins=plugins)
     print(f"load average before: {os.getloadavg()[0]:.2f} (other CPU work running slows torch badly)")
-    print(f"{'setting':<10}{'kind':<11}{'plans/it':>9}{'ctx/s':>8}" + "".join(f"{p:>9}" for p in PHASES)
-          + "  (seconds per iteration)")
+    print(f"{'setting':<10}{'kind':<11}{'plans/it':>9}{'ctx/s':>8}" + "".join(f"{p:>12}" for p in PHASES)
+          + f"{'cpu':>6}{'main':>6}{'workers':>8}  (seconds per iteration and share of it; CPU % of one core)")
     for name in args.settings:
         scenario = ae.load_scenario(name)
         cls, config = resolve_trainer(hierarchy.trainer.type, hierarchy.trainer.params, parse_overrides(args.set),
@@ -98,11 +119,12 @@ def main(argv: list[str] | None = None) -> None:
                     spinner.start()
                     time.sleep(1.0)  # let it take its core
                 try:
-                    timed = []
+                    timed, cpu = [], []
                     for _ in range(args.iterations):
-                        t0 = time.perf_counter()
+                        t0, c0 = time.perf_counter(), cpu_seconds(me)
                         row = trainer.iteration()
                         timed.append((time.perf_counter() - t0, row))
+                        cpu.append(tuple(b - a for a, b in zip(c0, cpu_seconds(me))))
                 finally:
                     if spinner is not None:
                         stop.set()
@@ -115,8 +137,11 @@ def main(argv: list[str] | None = None) -> None:
                         f"{'/'.join(map(str, size))}: {wall:.2f}" for size, (wall, _) in zip(sizes, timed)))
                 for what, (count, wall, mean) in by_kind(timed).items():
                     plans = config.batch_contexts * (config.samples_per_context if what == "ppo" else 1)
+                    rows = [n for n, (_, row) in enumerate(timed) if kind(row) == what]
+                    main_s, workers_s = (sum(cpu[n][part] for n in rows) / (wall * len(rows)) for part in (0, 1))
                     print(f"{scenario.name + ('' if label == 'quiet' else ' +busy'):<10}{what:<11}{plans:>9}"
-                          f"{config.batch_contexts / wall:>8.1f}" + "".join(_phase(mean, p) for p in PHASES)
+                          f"{config.batch_contexts / wall:>8.1f}" + "".join(_phase(mean, p, wall) for p in PHASES)
+                          + f"{main_s + workers_s:>6.0%}{main_s:>6.0%}{workers_s:>8.0%}"
                           + f"   {wall:.2f} s/iteration ({count} timed)")
             if args.busy:
                 print(f"{'':<10}beside one core-bound process: {walls['busy'] / walls['quiet']:.2f}x the quiet time "

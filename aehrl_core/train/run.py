@@ -16,10 +16,9 @@ the run ended FINISHED; only then does its checkpoint say ``finished``. A run st
 from __future__ import annotations
 
 import copy
-import dataclasses
 import json
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
@@ -245,7 +244,7 @@ def _loop(trainer: PPOTrainer, config: PPOConfig, out: Path, meta: RunMeta, stat
                     _write_checkpoint(out, tracker, logged, trainer.state_dict(), state, pending)
                     snapshot = None
                 else:
-                    snapshot = (_copied(trainer.state_dict()), dataclasses.replace(state, history=list(state.history)),
+                    snapshot = (_copied(trainer.state_dict()), replace(state, history=list(state.history)),
                                 list(pending))
                 bar.update(1)
                 bar.set_postfix(score=f"{last['train/score_mean']:.1f}",
