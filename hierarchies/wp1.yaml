@@ -11,7 +11,7 @@ options:
   - name: plan
     fields: [robot, nav, capture, detect]
     encoder: {type: hca, heads: 4, layers: 2, log_scale: true}
-    policy: {type: nar, bias_per_candidates: true}
+    policy: {type: nar, reference_bias: 1.4, bias_per_candidates: true}  # a bonus of 3.0-3.2 on (a), 4.4-4.5 on (c)
 trainer:
   type: ppo
   iterations: 1300  # its time: docs/training.md, "Training WP1"

@@ -14,6 +14,7 @@ Torch-free: ``aehrl plugins`` and the evaluation's baseline workers read it with
 from __future__ import annotations
 
 import os
+import platform
 import shutil
 from pathlib import Path
 from typing import Annotated, Any, Literal, NamedTuple
@@ -42,6 +43,26 @@ class Training(StrictModel):
     seconds: float = Field(gt=0, description="its wall-clock time, start to finish")
     iterations: int = Field(ge=1, description="PPO iterations done")
     machine: str = Field(min_length=1, description="processor, cores, torch build")
+    #: the processor's model name and torch's version where it trained (:func:`this_machine`): on a machine with both
+    #: the same, ``command`` at ``commit`` trains the same weights, its first iterations digit for digit
+    cpu: str | None = None
+    torch: str | None = None
+    #: the first iterations' rows of its ``metrics.jsonl`` (the timed ``time/*`` and ``throughput/*`` left out)
+    first_iterations: list[dict[str, float]] | None = None
+
+
+def this_machine() -> tuple[str, str]:
+    """This processor's model name (Linux's ``/proc/cpuinfo``, else ``platform.processor()``) and torch's version,
+    as :class:`Training` records them. Reads no torch: its version comes from the installed distribution."""
+    from importlib.metadata import version
+
+    name = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            name = next((line.split(":", 1)[1].strip() for line in fh if line.startswith("model name")), name)
+    except OSError:
+        pass
+    return name, version("torch")
 
 
 class Score(StrictModel):
