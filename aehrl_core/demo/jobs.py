@@ -119,11 +119,12 @@ def plan_jobs(args: argparse.Namespace, setting: str, overrides: dict, tracker: 
     jobs["baselines"] = Job("baselines (" + ", ".join(baselines).replace("random", "RA") + ")",
                             [] if done else [_evaluate_step(baselines, report, args)],
                             "already evaluated" if done else "")
-    for name in shipped:  # trained already: an evaluation alone
+    for name in shipped:  # trained already: an evaluation alone, its one pass and the search it guides
         report = out / "evaluations" / f"{setting}-shipped-{name}.json"
         reports.append(report)
-        done = _evaluated(report, [name], args, tracker, [str(shipped[name])])
-        jobs[f"shipped-{name}"] = Job(f"{name} (shipped)", [] if done else [_evaluate_step([name], report, args)],
+        specs = [name, f"{name}+search@{args.search_budget}"]  # the search at local search's budget
+        done = _evaluated(report, specs, args, tracker, [str(shipped[name])] * len(specs))
+        jobs[f"shipped-{name}"] = Job(f"{name} (shipped)", [] if done else [_evaluate_step(specs, report, args)],
                                       "already evaluated" if done else "")
     first = [jobs.pop(name) for name in ORDER if name in jobs]
     return first + list(jobs.values()), runs, reports

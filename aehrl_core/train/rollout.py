@@ -20,6 +20,7 @@ import threading
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -50,6 +51,9 @@ class Scored:
 
 
 _WORKER: dict = {}
+#: the workers' niceness: where they and the training process want the same core, the training process (which the
+#: next iteration waits for) goes first, and the workers take what it leaves
+WORKER_NICE = 10
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -97,8 +101,20 @@ def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[lis
     return out
 
 
-def _work(jobs: Sequence[Job]) -> list[list[Scored]]:
-    return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
+def _packed(job: Job) -> tuple:
+    """A job as it crosses to a worker: its plans stacked per field, ``(plans, j)`` of the smallest integer type that
+    holds them (one array a field instead of one a plan and field: pickling many small arrays costs the learner)."""
+    stacked = {f: np.stack([c[f] for c in job.choices]) for f in job.choices[0]} if job.choices else {}
+    return job.key, {f: a.astype(np.int16 if a.max(initial=0) < 2**15 else np.int64) for f, a in stacked.items()}, \
+        job.sample_seeds
+
+
+def _work(packed: Sequence[tuple]) -> list[np.ndarray]:
+    """Per packed job, its plans' (score, makespan, total) rows: what :class:`Scored` holds, as one array."""
+    jobs = [Job(key, [{f: a[n] for f, a in arrays.items()} for n in range(len(next(iter(arrays.values()), ())))],
+                seeds) for key, arrays, seeds in packed]
+    return [np.array([(r.score, r.makespan, r.total) for r in job], dtype=np.float64).reshape(-1, 3)
+            for job in score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)]
 
 
 def _references(scenario: Scenario, cache: dict, items: Sequence[tuple[ContextKey, str]]) -> list[Reference]:
@@ -212,9 +228,9 @@ class Pending:
     """Work handed to the workers (:meth:`Scorer.submit`) and not yet waited for: :meth:`result` waits for it and
     gives one result per item, in the items' order, however the workers shared them."""
 
-    def __init__(self, size: int, tickets: list[tuple[_Worker, int]] | None, local: Callable[[], list] | None
-                 ) -> None:
-        self.size, self._tickets, self._local = size, tickets, local
+    def __init__(self, size: int, tickets: list[tuple[_Worker, int]] | None, local: Callable[[], list] | None,
+                 convert: Callable[[Any], Any] | None = None) -> None:
+        self.size, self._tickets, self._local, self._convert = size, tickets, local, convert
         self._out: list | None = None
 
     def result(self) -> list:
@@ -224,7 +240,8 @@ class Pending:
             else:
                 self._out = [None] * self.size
                 for n, (worker, ticket) in enumerate(self._tickets):
-                    self._out[n::len(self._tickets)] = worker.result(ticket)
+                    got = worker.result(ticket)
+                    self._out[n::len(self._tickets)] = got if self._convert is None else [self._convert(g) for g in got]
         return self._out
 
 
@@ -237,7 +254,7 @@ class Scorer:
         self.pool: list[_Worker] | None = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), 0)
+            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), WORKER_NICE)
             self.pool = [_Worker(ctx, initargs) for _ in range(workers)]
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
@@ -252,17 +269,23 @@ class Scorer:
         does the same in this process, without workers or for a single item."""
         return self.submit(work, items, local=local).result()
 
-    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> Pending:
+    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list] | None,
+               convert: Callable[[Any], Any] | None = None) -> Pending:
         """:meth:`map` started in the workers and not waited for: this process goes on while they work, and
-        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``."""
+        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``.
+        ``convert``: applied to each item's result from the workers."""
         items = list(items)
         if self.pool is None or len(items) < 2:
             return Pending(len(items), None, lambda: local(items))
-        return Pending(len(items), [(w, w.send(work, items[n::len(self.pool)])) for n, w in enumerate(self.pool)], None)
+        return Pending(len(items), [(w, w.send(work, items[n::len(self.pool)])) for n, w in enumerate(self.pool)],
+                       None, convert)
 
     def score_later(self, jobs: Sequence[Job]) -> Pending:
         """:meth:`score` started in the workers, not waited for (:meth:`submit`)."""
-        return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+        if self.pool is None or len(jobs) < 2:
+            return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+        return self.submit(_work, [_packed(job) for job in jobs], local=None,
+                           convert=lambda rows: [Scored(*map(float, row)) for row in rows])
 
     def references_later(self, keys: Sequence[ContextKey], name: str) -> Pending:
         """:meth:`references` started in the workers, not waited for (:meth:`submit`)."""
