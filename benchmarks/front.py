@@ -23,6 +23,7 @@ here asserts on time.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import statistics
 import time
@@ -127,6 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--controls", nargs="*", type=int, default=[], metavar="CALLS",
                         help="budgets at which to add the search's random-order controls")
     parser.add_argument("--threads", type=int, default=1, help="torch's intra-op threads (default 1)")
+    parser.add_argument("--json", metavar="FILE", help="also write each contender's per-context seconds, expected "
+                                                      "scores and makespans there")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
     scenario = ae.load_scenario(args.setting)
@@ -137,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{args.setting}: {args.contexts} evaluation contexts, one context a call, {args.threads} torch thread(s); "
           f"load average {load:.2f} before, {os.getloadavg()[0]:.2f} after; {time.perf_counter() - t0:.0f} s")
     print(table(rows, args.budgets))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump({"setting": args.setting, "contexts": args.contexts, "threads": args.threads, "rows": rows}, fh)
     return 0
 
 

@@ -1,6 +1,7 @@
-"""The shipped planner is reproducible: on the kind of machine its provenance names, the command it gives trains the
+"""The shipped planner is reproducible: on the kind of machine its provenance names, the commands it gives train the
 same first iterations, digit for digit (training curves are exact on one machine and differ across processors, so
-elsewhere there is nothing to compare)."""
+elsewhere there is nothing to compare). Where the provenance names several commands (``A && B``: B fine-tunes what A
+trained), the first is rerun: its first iterations are the provenance's."""
 
 from __future__ import annotations
 
@@ -20,10 +21,14 @@ def _shipped():
     return load_provenance(planner(default_plugins().planners, "wp1").folder)
 
 
+def _commands(command: str) -> list[list[str]]:
+    return [shlex.split(part) for part in command.split("&&")]
+
+
 def test_the_provenance_names_a_command_its_machine_and_its_first_iterations():
     prov = _shipped()
-    words = shlex.split(prov.command)
-    assert words[:2] == ["aehrl", "train"] and "--seed" in words and words[words.index("--seed") + 1] == str(prov.seed)
+    for words in _commands(prov.command):
+        assert words[:2] == ["aehrl", "train"] and words[words.index("--seed") + 1] == str(prov.seed)
     assert prov.trained.cpu and prov.trained.torch
     assert [row["iteration"] for row in prov.first_iterations[:FIRST]] == list(range(FIRST))
 
@@ -33,7 +38,7 @@ def test_its_command_trains_its_first_iterations_again(tmp_path):
     prov = _shipped()
     if (prov.trained.cpu, prov.trained.torch) != this_machine():
         pytest.skip(f"trained on {prov.trained.cpu} with torch {prov.trained.torch}; this is {this_machine()}")
-    words = shlex.split(prov.command)[2:]
+    words = _commands(prov.command)[0][2:]
     out = tmp_path / "run"
     done = run_cli("train", *words, "--iterations", str(FIRST), "--out", str(out), "--no-tracking", "--quiet",
                    "--set", "validation_contexts=2")  # validation only at the end, on a set of its own

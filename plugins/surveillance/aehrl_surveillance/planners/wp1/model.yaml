@@ -1,6 +1,6 @@
 format: aehrl-checkpoint/1
 model: WP1
-setting: setting_a
+setting: setting_mix
 seed: 0
 hierarchy:
   name: WP1
@@ -20,9 +20,12 @@ hierarchy:
       type: hca
       heads: 4
       layers: 2
+      log_scale: true
     predecessors: []
     policy:
       type: nar
+      reference_bias: 1.4
+      bias_per_candidates: true
   trainer:
     type: ppo
     iterations: 1300
@@ -43,7 +46,7 @@ hierarchy:
   plan_state: true
 trainer:
   type: ppo
-  iterations: 1300
+  iterations: 600
   batch_contexts: 32
   samples_per_context: 16
   context_pool: 768
@@ -56,14 +59,15 @@ trainer:
   lr_final: 0.1
   clip: 0.2
   ratio: decision
-  entropy_coef: 0.005
+  entropy_coef: 0.0
   entropy_final: null
   value_coef: 0.5
   max_grad_norm: 1.0
   normalise_advantages: true
   target_kl: null
-  validate_every: 100
+  validate_every: 50
   validation_contexts: 64
+  lookahead: true
   workers: 2
   threads: 1
   imitation:
@@ -78,11 +82,18 @@ trainer:
     polish_samples: 8
 scenario:
   type: surveillance
-  name: setting_a
-  description: paper setting (a), 5 humans, 7 robots, 50 POIs
-  humans: 5
-  robots: 7
-  tasks: 50
+  name: setting_mix
+  description: team sizes from setting (a) to (c), 5-20 humans, 7-24 robots, 50-200
+    POIs, drawn per context
+  humans:
+    min: 5
+    max: 20
+  robots:
+    min: 7
+    max: 24
+  tasks:
+    min: 50
+    max: 200
   area:
   - 2000.0
   - 2000.0
@@ -106,18 +117,15 @@ versions:
   torch: 2.13.0+cpu
   numpy: 2.4.6
   python: 3.11.7
-tracking:
-  uri: sqlite:///mlflow.db
-  run_id: 51ffe894c0cf40c1b6edec359952e71a
-  experiment_id: '1'
-iteration: 800
+init: /tmp/w/shipa/runs/wp1-setting_a-s0
+iteration: 350
 validation:
-  iteration: 800
-  val/score_mean: 648.5060145165537
-  val/normalised_mean: 0.5234086130943418
-  val/makespan_mean: 4360.7397757295785
-  val/attention_entropy/plan: 0.8195291757583618
-  val/reference_score_mean: 619.9913962184546
-  val/vs_reference: 1.0459919580691277
-  val/changed_vs_reference: 0.198828125
-created: '2026-12-20T14:59:17+00:00'
+  iteration: 350
+  val/score_mean: 1771.3534644280799
+  val/normalised_mean: 0.5615875641607683
+  val/makespan_mean: 6638.576772795692
+  val/attention_entropy/plan: 0.6096051670610905
+  val/reference_score_mean: 1740.602447712351
+  val/vs_reference: 1.017325972566926
+  val/changed_vs_reference: 0.17645393171640938
+created: '2026-12-25T16:20:11+00:00'
