@@ -16,7 +16,9 @@ pieces): its walk in a random order from the same start, and in a random order f
 
 Printed per contender: median milliseconds per plan, mean expected score, its ratio to greedy's on the same
 contexts, mean makespan; then at each local search budget's median time, the best learned contender that takes
-no longer, and its score over that local search's. The load average before and after says what else ran; nothing
+no longer, and its score over that local search's; then paired differences on the same contexts (mean ± 1.96
+standard errors, as a share of the second's score): each search over local search at the same calls and over its
+random-order control, and the one pass before the fallback over greedy. The load average before and after says what else ran; nothing
 here asserts on time.
 """
 
@@ -125,6 +127,28 @@ def measure(scenario, planners: dict[str, Callable], count: int) -> dict[str, di
     return rows
 
 
+def paired(rows: dict[str, dict[str, list[float]]], budgets: list[int]) -> list[str]:
+    """Lines of paired differences on the same contexts, as a share of the second contender's mean score (mean ±
+    1.96 standard errors): each search over local search at the same calls and over its random-order control, and
+    the one pass before the fallback over greedy."""
+    pairs = []
+    for label in rows:
+        if label.endswith(", before the fallback"):
+            pairs.append((label, "greedy"))
+        for budget in budgets:
+            if label.endswith(f"+search@{budget}"):
+                pairs += [(label, f"local_search@{budget}"), (label, f"{label}, random order")]
+    out = []
+    for a, b in pairs:
+        if a in rows and b in rows and len(rows[a]["expected"]) > 1:
+            diff = np.array(rows[a]["expected"]) - np.array(rows[b]["expected"])
+            base = float(np.mean(rows[b]["expected"]))
+            half = 1.96 * diff.std(ddof=1) / np.sqrt(len(diff))
+            out.append(f"paired: {a} over {b}: {100 * diff.mean() / base:+.2f} ± {100 * half / base:.2f} % "
+                       f"({len(diff)} contexts)")
+    return out
+
+
 def table(rows: dict[str, dict[str, list[float]]], budgets: list[int]) -> str:
     greedy = float(np.mean(rows["greedy"]["expected"]))
     summary = {label: (1e3 * statistics.median(r["seconds"]), float(np.mean(r["expected"])),
@@ -144,7 +168,7 @@ def table(rows: dict[str, dict[str, list[float]]], budgets: list[int]) -> str:
                          f"| {its_score / score:.3f} |")
         else:
             lines.append(f"| local_search@{budget} | {ms:.1f} | {score:.1f} | none that fast | | | |")
-    return "\n".join(lines)
+    return "\n".join(lines + [""] + paired(rows, budgets))
 
 
 def main(argv: list[str] | None = None) -> int:
