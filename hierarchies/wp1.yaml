@@ -10,8 +10,8 @@ embedding: {type: linear, d: 64}
 options:
   - name: plan
     fields: [robot, nav, capture, detect]
-    encoder: {type: hca, heads: 4, layers: 2}
-    policy: {type: nar}
+    encoder: {type: hca, heads: 4, layers: 2, log_scale: true}
+    policy: {type: nar, reference_bias: 1.4, bias_per_candidates: true}  # a bonus of 3.0-3.2 on (a), 4.4-4.5 on (c)
 trainer:
   type: ppo
   iterations: 1300  # its time: docs/training.md, "Training WP1"

@@ -2,6 +2,10 @@
 
 Workers rebuild the scenario from its config and regenerate contexts from ``(split, seed, index)``,
 so only small index arrays cross process borders. With ``workers=0`` everything runs here.
+
+Each worker is a process with a pipe of its own: work is written to it by the calling thread the moment it is
+handed over (a pool with a feeder thread would wait for the interpreter lock that the training loop holds while
+it learns), and a worker's results are read in the order it was given its work.
 """
 
 from __future__ import annotations
@@ -9,11 +13,14 @@ from __future__ import annotations
 import ctypes
 import multiprocessing
 import os
+import pickle
 import signal
 import sys
+import threading
+import traceback
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -44,6 +51,9 @@ class Scored:
 
 
 _WORKER: dict = {}
+#: the workers' niceness: where they and the training process want the same core, the training process (which the
+#: next iteration waits for) goes first, and the workers take what it leaves
+WORKER_NICE = 10
 
 
 def _exit_with_parent(parent: int) -> None:
@@ -91,8 +101,20 @@ def score_jobs(scenario: Scenario, cache: dict, jobs: Sequence[Job]) -> list[lis
     return out
 
 
-def _work(jobs: Sequence[Job]) -> list[list[Scored]]:
-    return score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)
+def _packed(job: Job) -> tuple:
+    """A job as it crosses to a worker: its plans stacked per field, ``(plans, j)`` of the smallest integer type that
+    holds them (one array a field instead of one a plan and field: pickling many small arrays costs the learner)."""
+    stacked = {f: np.stack([c[f] for c in job.choices]) for f in job.choices[0]} if job.choices else {}
+    return job.key, {f: a.astype(np.int16 if a.max(initial=0) < 2**15 else np.int64) for f, a in stacked.items()}, \
+        job.sample_seeds
+
+
+def _work(packed: Sequence[tuple]) -> list[np.ndarray]:
+    """Per packed job, its plans' (score, makespan, total) rows: what :class:`Scored` holds, as one array."""
+    jobs = [Job(key, [{f: a[n] for f, a in arrays.items()} for n in range(len(next(iter(arrays.values()), ())))],
+                seeds) for key, arrays, seeds in packed]
+    return [np.array([(r.score, r.makespan, r.total) for r in job], dtype=np.float64).reshape(-1, 3)
+            for job in score_jobs(_WORKER["scenario"], _WORKER["cache"], jobs)]
 
 
 def _references(scenario: Scenario, cache: dict, items: Sequence[tuple[ContextKey, str]]) -> list[Reference]:
@@ -112,23 +134,114 @@ def worker_scenario() -> Scenario:
     return _WORKER["scenario"]
 
 
+def _serve(conn, config: dict, parent: int, nice: int) -> None:
+    """A worker's life: ``(function, items)`` in, ``(True, result)`` or ``(False, error)`` out, until ``None`` or
+    the parent's end of the pipe closes. Ctrl-C is the parent's to handle: it ends the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _init(config, parent, nice)
+    while True:
+        try:
+            message = conn.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        work, items = message
+        try:
+            reply = (True, work(items))
+        except Exception as exc:  # noqa: BLE001 -- handed to the parent, which raises it
+            reply = (False, _portable(exc))
+        conn.send(reply)
+
+
+def _portable(exc: Exception) -> Exception:
+    """``exc`` if it survives pickling, else a RuntimeError with its traceback's text."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001 -- any failure to pickle
+        return RuntimeError("".join(traceback.format_exception(exc)))
+
+
+class _Worker:
+    """One simulator process, its pipe, and a thread here that reads its results as they come (so that neither
+    side ever waits on a full pipe); ``sent`` counts the work written, results are kept by ticket until taken."""
+
+    def __init__(self, ctx, initargs: tuple) -> None:
+        self.conn, child = ctx.Pipe()
+        self.process = ctx.Process(target=_serve, args=(child, *initargs), daemon=True)
+        self.process.start()
+        child.close()
+        self.sent = 0
+        self.results: dict[int, tuple] = {}
+        self.ready = threading.Condition()
+        self.dead = False
+        self.reader = threading.Thread(target=self._read, daemon=True, name="aehrl-scorer-reader")
+        self.reader.start()
+
+    def _read(self) -> None:
+        read = 0
+        while True:
+            try:
+                reply = self.conn.recv()
+            except (EOFError, OSError):
+                with self.ready:
+                    self.dead = True
+                    self.ready.notify_all()
+                return
+            with self.ready:
+                self.results[read] = reply
+                self.ready.notify_all()
+            read += 1
+
+    def send(self, work: Callable[[list], list], items: list) -> int:
+        self.conn.send((work, items))
+        self.sent += 1
+        return self.sent - 1
+
+    def result(self, ticket: int) -> list:
+        with self.ready:
+            while ticket not in self.results:
+                if self.dead:
+                    raise RuntimeError(f"a simulator worker died (exit code {self.process.exitcode}); "
+                                       "see its error above")
+                self.ready.wait(0.5)
+            ok, value = self.results.pop(ticket)
+        if not ok:
+            raise value
+        return value
+
+    def close(self) -> None:
+        try:
+            self.conn.send(None)
+        except OSError:
+            pass
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.terminate()
+            self.process.join()
+        self.reader.join(timeout=5)
+        self.conn.close()
+
+
 class Pending:
     """Work handed to the workers (:meth:`Scorer.submit`) and not yet waited for: :meth:`result` waits for it and
     gives one result per item, in the items' order, however the workers shared them."""
 
-    def __init__(self, size: int, chunks: int, futures: list[Future] | None, local: Callable[[], list] | None
-                 ) -> None:
-        self.size, self.chunks, self._futures, self._local = size, chunks, futures, local
+    def __init__(self, size: int, tickets: list[tuple[_Worker, int]] | None, local: Callable[[], list] | None,
+                 convert: Callable[[Any], Any] | None = None) -> None:
+        self.size, self._tickets, self._local, self._convert = size, tickets, local, convert
         self._out: list | None = None
 
     def result(self) -> list:
         if self._out is None:
-            if self._futures is None:
+            if self._tickets is None:
                 self._out = self._local()
             else:
                 self._out = [None] * self.size
-                for n, future in enumerate(self._futures):
-                    self._out[n::self.chunks] = future.result()
+                for n, (worker, ticket) in enumerate(self._tickets):
+                    got = worker.result(ticket)
+                    self._out[n::len(self._tickets)] = got if self._convert is None else [self._convert(g) for g in got]
         return self._out
 
 
@@ -138,11 +251,11 @@ class Scorer:
     def __init__(self, scenario: Scenario, workers: int) -> None:
         self.scenario, self.workers = scenario, workers
         self.cache: dict = {}
-        self.pool = None
+        self.pool: list[_Worker] | None = None
         if workers > 0:
             ctx = multiprocessing.get_context("spawn")
-            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), int(os.environ.get("AEHRL_WORKER_NICE", "0")))
-            self.pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init, initargs=initargs)
+            initargs = (scenario.config.model_dump(mode="json"), os.getpid(), WORKER_NICE)
+            self.pool = [_Worker(ctx, initargs) for _ in range(workers)]
 
     def score(self, jobs: Sequence[Job]) -> list[list[Scored]]:
         return self.score_later(jobs).result()
@@ -156,18 +269,23 @@ class Scorer:
         does the same in this process, without workers or for a single item."""
         return self.submit(work, items, local=local).result()
 
-    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list]) -> Pending:
+    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list] | None,
+               convert: Callable[[Any], Any] | None = None) -> Pending:
         """:meth:`map` started in the workers and not waited for: this process goes on while they work, and
-        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``."""
+        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``.
+        ``convert``: applied to each item's result from the workers."""
         items = list(items)
         if self.pool is None or len(items) < 2:
-            return Pending(len(items), 1, None, lambda: local(items))
-        chunks = [items[n::self.workers] for n in range(self.workers)]
-        return Pending(len(items), self.workers, [self.pool.submit(work, chunk) for chunk in chunks], None)
+            return Pending(len(items), None, lambda: local(items))
+        return Pending(len(items), [(w, w.send(work, items[n::len(self.pool)])) for n, w in enumerate(self.pool)],
+                       None, convert)
 
     def score_later(self, jobs: Sequence[Job]) -> Pending:
         """:meth:`score` started in the workers, not waited for (:meth:`submit`)."""
-        return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+        if self.pool is None or len(jobs) < 2:
+            return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
+        return self.submit(_work, [_packed(job) for job in jobs], local=None,
+                           convert=lambda rows: [Scored(*map(float, row)) for row in rows])
 
     def references_later(self, keys: Sequence[ContextKey], name: str) -> Pending:
         """:meth:`references` started in the workers, not waited for (:meth:`submit`)."""
@@ -177,7 +295,8 @@ class Scorer:
 
     def close(self) -> None:
         if self.pool is not None:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+            for worker in self.pool:
+                worker.close()
             self.pool = None
 
     def __enter__(self) -> Scorer:
