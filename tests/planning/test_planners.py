@@ -90,7 +90,8 @@ def test_plugins_names_the_shipped_planner_with_its_provenance(shipped):
     lines = listing.stdout.splitlines()
     assert "    planners        wp1" in lines
     (line,) = [x for x in lines if x.strip().startswith("wp1:")]
-    for fragment in ("WP1 trained on setting_a", f"`{prov.command}`", f"seed {prov.seed}", prov.commit[:10],
+    setting = ck.load_meta(shipped)["setting"]  # the setting of its last training
+    for fragment in (f"WP1 trained on {setting}", f"`{prov.command}`", f"seed {prov.seed}", prov.commit[:10],
                      prov.trained.machine, "APS / greedy's:"):
         assert fragment in line, (fragment, line)
 

@@ -65,4 +65,25 @@ trained:
     losses/entropy: 0.8060637712478638
     train/kl: 0.00016954167222138494
     train/clipfrac: 0.0
-scores: null
+scores:
+  setting_a:
+    episodes: 500
+    seed: 0
+    aps: 640.5587878441311
+    greedy_aps: 618.6711630827305
+    makespan: 4399.884982322971
+    greedy_makespan: 4137.251807893501
+  setting_b:
+    episodes: 500
+    seed: 0
+    aps: 1420.7606394206555
+    greedy_aps: 1389.4857697855416
+    makespan: 6296.236878216288
+    greedy_makespan: 6175.681173327884
+  setting_c:
+    episodes: 100
+    seed: 0
+    aps: 2922.2514928380133
+    greedy_aps: 2879.3782439890133
+    makespan: 7206.985959855345
+    greedy_makespan: 6884.316502484958
