@@ -35,6 +35,8 @@ SMALL = ["--iterations", str(ITERATIONS), "--episodes", str(EPISODES), "--search
 MODELS = {"aehrl4": "AeHRL4", "athrl4": "AtHRL4", "hrl4": "HRL4", "atrl": "AtRL", "wp1": "WP1"}
 BASELINES = ["RA", "greedy", f"local_search@{BUDGET}"]
 SHIPPED = "WP1-shipped"  #: the planner the surveillance plugin ships trained
+#: its contenders: its one pass and the search it guides at local search's budget
+SHIPPED_CONTENDERS = [SHIPPED, f"{SHIPPED}+search@{BUDGET}"]
 
 
 def _part_rows(out: Path) -> set[tuple]:
@@ -103,7 +105,7 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
                                                                                        "shipped-wp1"])]
     assert finished <= _report_rows(out)  # finished contexts kept as they were: not planned (nor timed) again
     contenders = load_reports(reports)["setting_a"]["contenders"]
-    assert sorted(contenders) == sorted([*MODELS.values(), *BASELINES, SHIPPED])  # the plugin's, untrained here
+    assert sorted(contenders) == sorted([*MODELS.values(), *BASELINES, *SHIPPED_CONTENDERS])  # the plugin's
     for label in contenders:
         assert f"| {label} |" in printed
     table, paragraph = _printed_table_and_reading(printed)
@@ -138,7 +140,7 @@ def test_demo_interrupted_resumes_and_a_finished_demo_redoes_nothing(tmp_path, m
         run = evaluations[label]
         assert run.info.status == "FINISHED" and run.data.tags["aehrl.episodes"] == str(EPISODES)
         assert run.data.metrics["eval/aps"] == pytest.approx(contender["summary"]["aps"], abs=1e-9)
-        if label == SHIPPED:  # trained elsewhere: its training run is in another store
+        if label in SHIPPED_CONTENDERS:  # trained elsewhere: its training run is in another store
             assert "aehrl.train_run_id" not in run.data.tags
         elif contender["kind"] == "learned":
             assert run.data.tags["aehrl.train_run_id"] == trains[label].info.run_id

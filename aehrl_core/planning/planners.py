@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import platform
 import shutil
+from importlib.metadata import version
 from pathlib import Path
 from typing import Annotated, Any, Literal, NamedTuple
 
@@ -54,8 +55,6 @@ class Training(StrictModel):
 def this_machine() -> tuple[str, str]:
     """This processor's model name (Linux's ``/proc/cpuinfo``, else ``platform.processor()``) and torch's version,
     as :class:`Training` records them. Reads no torch: its version comes from the installed distribution."""
-    from importlib.metadata import version
-
     name = platform.processor() or platform.machine()
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as fh:

@@ -30,7 +30,7 @@ def test_the_provenance_names_a_command_its_machine_and_its_first_iterations():
     for words in _commands(prov.command):
         assert words[:2] == ["aehrl", "train"] and words[words.index("--seed") + 1] == str(prov.seed)
     assert prov.trained.cpu and prov.trained.torch
-    assert [row["iteration"] for row in prov.first_iterations[:FIRST]] == list(range(FIRST))
+    assert [row["iteration"] for row in prov.trained.first_iterations[:FIRST]] == list(range(FIRST))
 
 
 @pytest.mark.slow(seconds=30)
@@ -44,5 +44,5 @@ def test_its_command_trains_its_first_iterations_again(tmp_path):
                    "--set", "validation_contexts=2")  # validation only at the end, on a set of its own
     assert done.returncode == 0, done.stderr
     rows = [json.loads(line) for line in (out / "metrics.jsonl").read_text().splitlines()]
-    for got, want in zip(rows, prov.first_iterations[:FIRST], strict=True):
+    for got, want in zip(rows, prov.trained.first_iterations[:FIRST], strict=True):
         assert {k: got[k] for k in want} == want, got["iteration"]

@@ -59,18 +59,18 @@ def test_outcome_rows_by_hand(setting_a, example):
     h1, h2 = got["humans"]
     assert h1[:4] == pytest.approx([1.0, (185 - q) / q, 10.0 / q, 0.0], abs=1e-6)
     assert h1[4:7] == pytest.approx([0.0, t3["capture_end"] / h, t3["capture_end"] / 3600 / 4], abs=1e-6)
-    assert h1[7:12] == pytest.approx([1.0, 0.0, 195.0 / h, 0.5, 0.0], abs=1e-6)
+    assert h1[7:12] == pytest.approx([2 * 1.0, 0.0, 195.0 / h, 0.5, 0.0], abs=1e-6)  # counts x k / j, k = 2
     assert h2[:4] == pytest.approx([0.0, (2 * q - 125) / q, (230 - 2 * q + 3 * q - t3["start"]) / q, 1.0], abs=1e-6)
     assert h2[4] == pytest.approx(125.0 / h, abs=1e-6) and h2[5] == pytest.approx(1.0, abs=1e-6)
-    assert h2[7:12] == pytest.approx([1.0, 2 / 3, 230.0 / h, (t1["p"] + t3["p"]) / 2, 0.0], abs=1e-6)
-    # robots: tasks / j, return / H, first arrival / H, expected points carried / total
-    assert got["robots"][:, 0] == pytest.approx([1 / 3, 2 / 3], abs=1e-7)
+    assert h2[7:12] == pytest.approx([2 * 1.0, 2 * 2 / 3, 230.0 / h, (t1["p"] + t3["p"]) / 2, 0.0], abs=1e-6)
+    # robots: tasks x i / j, return / H, first arrival / H, expected points carried x i / total (i = 2)
+    assert got["robots"][:, 0] == pytest.approx([2 / 3, 4 / 3], abs=1e-7)
     # R1 drives the 500 m back from T1 at the UGV's autonomous 6 m/s once T1's capture ends (135 s); R2 the
     # 800 sqrt(2) m back from T3 at the UAV's 15 m/s once T3's capture ends
     assert got["robots"][:, 1] == pytest.approx([(135.0 + 500.0 / 6.0) / h,
                                                  (t3["capture_end"] + 800.0 * np.sqrt(2.0) / 15.0) / h], abs=1e-6)
     assert got["robots"][:, 2] == pytest.approx([125.0 / h, 185.0 / h], abs=1e-6)
-    assert got["robots"][0, 3] == pytest.approx(35 * (2 * t1["p"] - 1) / 75, abs=1e-6)
+    assert got["robots"][0, 3] == pytest.approx(2 * 35 * (2 * t1["p"] - 1) / 75, abs=1e-6)
 
 
 def test_outcome_waits_are_the_queueing_ones(setting_a, example):
@@ -102,7 +102,7 @@ def test_a_queued_classification_by_hand(setting_a, example):
     assert got["tasks"][:, 4] == pytest.approx([0.0, 35.0 / h, 0.0], abs=1e-6)
     assert got["tasks"][:, 5] == pytest.approx([0.0, np.tanh(35.0 / 600.0), 0.0], abs=1e-6)  # over ten minutes
     assert got["humans"][:, 11] == pytest.approx([0.0, 35.0 / h], abs=1e-6)
-    assert got["humans"][1, 8] == pytest.approx(1.0)  # H2 classifies every POI
+    assert got["humans"][1, 8] == pytest.approx(2.0)  # H2 classifies every POI: twice an even split
 
 
 def test_the_deadline_columns_by_hand(setting_a, example):
@@ -135,13 +135,18 @@ def test_outcome_is_invariant_to_renaming_ids(setting_a, example):
 
 @pytest.mark.parametrize("name", ["setting_a", "setting_c"])
 def test_outcome_rows_stay_order_one_when_the_mission_grows(name):
-    """Setting (c) has 4x the team, the POIs and the mission of (a): the greedy plan's rows stay within
-    [-1, 1.6] there as in (a)."""
+    """Setting (c) has 4x the team, the POIs and the mission of (a): the greedy plan's times and shares stay within
+    [-1, 1.6] there as in (a); its counts are shares of an even split, from 0 to the team's size (a human who
+    takes every job has k times an even split)."""
     from aehrl_core.config.scenario import load_scenario
     from aehrl_core.models.reference import reference_for
 
     scenario = load_scenario(name)
     for context in scenario.contexts("validation", 0, 2):
         ref = reference_for(scenario, context, "greedy")
+        counts = {"humans": ([7, 8], len(context.humans)), "robots": ([0, 3], len(context.robots))}
         for kind, r in ref.outcome.items():
-            assert np.isfinite(r).all() and np.abs(r).max() <= 1.6, (name, kind, np.abs(r).max(0))
+            columns, size = counts.get(kind, ([], 1))
+            rest = np.delete(r, columns, axis=1)
+            assert np.isfinite(r).all() and np.abs(rest).max() <= 1.6, (name, kind, np.abs(rest).max(0))
+            assert (np.abs(r[:, columns]) <= size).all(), (name, kind)
