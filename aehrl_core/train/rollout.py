@@ -68,10 +68,9 @@ def _exit_with_parent(parent: int) -> None:
         os._exit(1)
 
 
-def _init(config: dict, parent: int, nice: int = 0) -> None:
+def _init(config: dict, parent: int, nice: int) -> None:
     _exit_with_parent(parent)
-    if nice:
-        os.nice(nice)
+    os.nice(nice)
     _WORKER["scenario"] = rebuild_scenario(config, default_plugins())
     _WORKER["cache"] = {}
 
@@ -269,23 +268,22 @@ class Scorer:
         does the same in this process, without workers or for a single item."""
         return self.submit(work, items, local=local).result()
 
-    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list] | None,
-               convert: Callable[[Any], Any] | None = None) -> Pending:
+    def submit(self, work: Callable[[list], list], items: Sequence, *, local: Callable[[list], list],
+               pack: Callable[[Any], Any] | None = None, convert: Callable[[Any], Any] | None = None) -> Pending:
         """:meth:`map` started in the workers and not waited for: this process goes on while they work, and
-        :meth:`Pending.result` waits. Without workers (or for a single item) the work is done at ``result()``.
-        ``convert``: applied to each item's result from the workers."""
+        :meth:`Pending.result` waits. Without workers (or for a single item) ``local`` does the work at
+        ``result()``. For the workers each item is ``pack``-ed on its way and each result ``convert``-ed back."""
         items = list(items)
         if self.pool is None or len(items) < 2:
             return Pending(len(items), None, lambda: local(items))
-        return Pending(len(items), [(w, w.send(work, items[n::len(self.pool)])) for n, w in enumerate(self.pool)],
+        sent = items if pack is None else [pack(item) for item in items]
+        return Pending(len(items), [(w, w.send(work, sent[n::len(self.pool)])) for n, w in enumerate(self.pool)],
                        None, convert)
 
     def score_later(self, jobs: Sequence[Job]) -> Pending:
         """:meth:`score` started in the workers, not waited for (:meth:`submit`)."""
-        if self.pool is None or len(jobs) < 2:
-            return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk))
-        return self.submit(_work, [_packed(job) for job in jobs], local=None,
-                           convert=lambda rows: [Scored(*map(float, row)) for row in rows])
+        return self.submit(_work, jobs, local=lambda chunk: score_jobs(self.scenario, self.cache, chunk),
+                           pack=_packed, convert=lambda rows: [Scored(*map(float, row)) for row in rows])
 
     def references_later(self, keys: Sequence[ContextKey], name: str) -> Pending:
         """:meth:`references` started in the workers, not waited for (:meth:`submit`)."""

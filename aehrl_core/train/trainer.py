@@ -172,7 +172,8 @@ class PPOTrainer:
             self.iterations_done += 1
             return {**m, "lr": self.optimizer.param_groups[0]["lr"], "entropy_coef": self.entropy_coef()}
         n = cfg.samples_per_context
-        sampled, self._ahead = (self._ahead, None) if self._ahead is not None else (self.sample(it), None)
+        sampled = self._ahead if self._ahead is not None else self.sample(it)
+        self._ahead = None
         assert sampled.iteration == it, (sampled.iteration, it)
         if self.looks_ahead(it):  # the workers simulate the next plans while this process learns from these
             self._ahead = self.sample(it + 1)
